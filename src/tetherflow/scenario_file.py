@@ -101,7 +101,7 @@ BOND_KEYS = {
 BOND_COMMON_KEYS = {"kbt": ("kbt_j", "energy"), "temperature": ("kbt_j", "temperature")}
 
 _TOP_KEYS = ("preset", "variant", "description", "gravity")
-_TABLES = ("fluid", "cell", "flow", "tether", "bond", "forces", "numerics")
+_TABLES = ("fluid", "cell", "flow", "tether", "bond", "forces", "numerics", "adhesion")
 #: [forces] model choices: key -> valid strings, from the one table of model choices (scenario.MODEL_CHOICES).
 _FORCE_MODELS = {k: tuple(MODEL_CHOICES[k]) for k in ("parallel_model", "normal_model", "basset_integrand",
                                                       "basset_wall")}
@@ -550,6 +550,9 @@ class ScenarioFile:
     description: str = ""
     source: str = ""
     text: str = ""
+    #: The :class:`tetherflow.adhesion.AdhesionSpec` of an ``[adhesion]`` table (many-bond adhesive dynamics), or
+    #: None (a single-tether file).
+    adhesion: object = None
 
 
 def parse(d: dict, *, source: str = "", text: str = "", base_dir=None) -> ScenarioFile:
@@ -630,10 +633,14 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
     preset = _choice("preset", d.get("preset", DEFAULT_PRESET), tuple(FORCE_PRESETS))
     variant = _choice("variant", d.get("variant", "full"), VARIANTS)
     description = _string("description", d.get("description", ""))
+    adhesion = _adhesion(d)
     fluid = _fluid(_table(d, "fluid"))
     cell, cell_names = _cell(_table(d, "cell"))
     flow = _flow(_table(d, "flow"))
-    tether, tether_names = _tether(_table(d, "tether"))
+    if adhesion is None:
+        tether, tether_names = _tether(_table(d, "tether"))
+    else:  # the bonds are the tethers; the scenario's tether is a placeholder the many-bond run does not use
+        tether, tether_names = TETHER_KINDS["stiff"](length_m=2 * cell.radius_m), _Names()
     forces = _forces(_table(d, "forces"), preset).variant(variant)
     numerics = _numerics(_table(d, "numerics"), flow)
     if d.get("bond") == {}:
@@ -664,7 +671,22 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
         raise ParameterError(msg) from None
     check_cost(sc)
     return ScenarioFile(scenario=sc, bond=bond, bond_preset=bond_preset, bond_changes=changes, variant=variant,
-                        description=description, source=source, text=text, bond_file=bond_file)
+                        description=description, source=source, text=text, bond_file=bond_file, adhesion=adhesion)
+
+
+def _adhesion(d: dict):
+    """The ``[adhesion]`` table (many-bond adhesive dynamics, :func:`tetherflow.adhesion.parse_adhesion`) -> an
+    AdhesionSpec, or None without one. The single-tether tables it replaces are refused, not ignored."""
+    if "adhesion" not in d:
+        return None
+    for name, instead in (("tether", "[adhesion.linker]"), ("bond", "adhesion.kinetics.bond"),
+                          ("numerics", "[adhesion.numerics]")):
+        if name in d:
+            raise ParameterError(f"{name}: a [{name}] table does not go with [adhesion] (the many-bond run does not "
+                                 f"use it): give {instead} instead")
+    from .adhesion import parse_adhesion  # (imported here: only files with [adhesion] need the package)
+
+    return parse_adhesion(_table(d, "adhesion"), where="adhesion")
 
 
 def loads(text: str, *, source: str = "<string>", base_dir=None) -> ScenarioFile:

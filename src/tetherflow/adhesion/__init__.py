@@ -57,6 +57,7 @@ __all__ = [
     "linker_numbers",
     "parse_adhesion",
     "plot_adhesion",
+    "plot_state_diagram",
     "psgl1_eselectin_scenario",
     "psgl1_eselectin_spec",
     "run_adhesion",
@@ -74,3 +75,11 @@ def plot_adhesion(result, path=None, **kwargs):
     from .plotting import plot_adhesion as _plot
 
     return _plot(result, path, **kwargs)
+
+
+def plot_state_diagram(ds, path=None, **kwargs):
+    """Draw (and with ``path`` write) the outcome classes of a many-bond sweep or :func:`state_diagram` as a
+    categorical map over two axes (:func:`tetherflow.adhesion.plotting.plot_state_diagram`)."""
+    from .plotting import plot_state_diagram as _plot
+
+    return _plot(ds, path, **kwargs)

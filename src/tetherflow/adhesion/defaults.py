@@ -111,3 +111,7 @@ BOUND_FRACTION = 0.5
 DETACH_FRACTION = 0.2
 #: Fraction of the run discarded at its start before the averages (the fall to the wall, the first contacts).
 SETTLE_FRACTION = 0.2
+
+#: Seed of ``tetherflow run`` on a file with ``[adhesion]`` when ``--seed`` is not given (recorded in the result,
+#: so that the run can be repeated exactly).
+RUN_SEED = 0

@@ -117,7 +117,7 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
     src, dst, log_k0, ta, tb, n_states, _markov, p0 = bond.kernel_arrays()
     ulogk0, ua, ub, lk0 = formation_terms or unbinding_terms(bond)
     on_rate = spec.kinetics.on_rate_1_s
-    if lig_code != LIG_CONTINUUM and spec.ligands.density_1_m2 <= 0:
+    if spec.ligands.density_1_m2 <= 0:  # no ligand on the wall, no bond (a continuum's on-rate is per receptor)
         on_rate = 0.0
     # parameters
     P = np.zeros(K.N_P)

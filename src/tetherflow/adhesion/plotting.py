@@ -110,3 +110,108 @@ def plot_adhesion(res: AdhesionResult, path=None, notes=()):
                                                                                  default=str)}
     p = Path(path)
     return save_figure(fig, [(p, p.suffix.lower().lstrip("."))], meta)[0]
+
+
+#: Colours of the outcome classes on a state diagram (:data:`tetherflow.adhesion.outcomes.OUTCOMES`, then the
+#: points that did not give an outcome).
+OUTCOME_COLOURS = {"no_adhesion": "#f0f0f0", "transient_tethering": "#9ecae1", "rolling": "#fdae6b",
+                   "firm_adhesion": "#d62728", "detachment": "#756bb1", "invalid": "#525252", "error": "#000000"}
+
+
+def _outcome_grid(ds, x, y):
+    """(x values, y values, outcome names on (y, x), x label, y label, notes) of a sweep or state_diagram Dataset;
+    dimensions other than x and y (e.g. seeds) are reduced to their most frequent outcome."""
+    if "outcome_mode" in ds:  # tetherflow.adhesion.state_diagram
+        da = ds["outcome_mode"]
+    elif "outcome" in ds:  # tetherflow sweep of a file with [adhesion]
+        da = ds["outcome"]
+    else:
+        raise ParameterError("result: no 'outcome' variable: a state diagram needs a sweep of a scenario with an "
+                             "[adhesion] table (keep 'outcome') or tetherflow.adhesion.state_diagram's result")
+    dims = list(da.dims)
+    big = [d for d in dims if da.sizes[d] > 1]
+    if x is None:
+        shear = [d for d in big if "shear_rate" in d]
+        x = shear[0] if shear else (big[0] if big else dims[0])
+    if y is None:
+        rest = [d for d in big if d != x] or [d for d in dims if d != x]
+        if not rest:
+            raise ParameterError(f"result: a state diagram needs two dimensions; this one has only {x!r}")
+        y = rest[0]
+    for name, d in (("x", x), ("y", y)):
+        if d not in dims:
+            raise ParameterError(f"{name} = {d!r} is not a dimension of the result: use one of {', '.join(dims)}")
+    if x == y:
+        raise ParameterError(f"x = y = {x!r}: a state diagram needs two different dimensions")
+    arr = np.asarray(da.transpose(y, x, ...).values).astype(str)
+    arr = arr.reshape(arr.shape[0], arr.shape[1], -1)
+    notes = []
+    if arr.shape[2] > 1:
+        other = [d for d in dims if d not in (x, y)]
+        notes.append(f"most frequent outcome over {', '.join(other)} ({arr.shape[2]} runs per point)")
+    if "status" in ds and "outcome_mode" not in ds:
+        st = np.asarray(ds["status"].transpose(y, x, ...).values).astype(str).reshape(arr.shape)
+        arr = np.where(st == "error", "error", arr)
+    grid = np.empty(arr.shape[:2], dtype=object)
+    for i in range(arr.shape[0]):
+        for j in range(arr.shape[1]):
+            u, c = np.unique(arr[i, j], return_counts=True)
+            grid[i, j] = str(u[int(np.argmax(c))])
+    return np.asarray(ds[x].values), np.asarray(ds[y].values), grid, x, y, notes
+
+
+def _label(ds, d):
+    u = ds[d].attrs.get("units", "")
+    return f"{d} ({u})" if u and u != "1" else d
+
+
+def draw_state_diagram(ds, x=None, y=None, notes=()):
+    """A state diagram (in the spirit of Chang, Tees & Hammer 2000, PNAS 97, 11262, their Fig. 3): the outcome
+    class of each point as a categorical map over two dimensions (``x``: default the shear-rate axis; ``y``: the
+    other axis). ``ds``: a ``tetherflow sweep`` result of a scenario with ``[adhesion]`` (variable ``outcome``) or
+    :func:`tetherflow.adhesion.state_diagram`'s Dataset (``outcome_mode``). Points are drawn at their index
+    (values as tick labels, so log-spaced axes stay even). Returns a matplotlib Figure."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    xv, yv, grid, x, y, more = _outcome_grid(ds, x, y)
+    names = list(OUTCOME_COLOURS)
+    unknown = sorted({str(v) for v in grid.ravel()} - set(names))
+    names += unknown
+    colours = list(OUTCOME_COLOURS.values()) + ["#ffff00"] * len(unknown)
+    codes = np.vectorize(names.index)(grid).astype(float)
+    fig = _new_figure(6.4, 4.8)
+    ax = fig.subplots()
+    ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5, codes,
+                  cmap=ListedColormap(colours), vmin=-0.5, vmax=len(names) - 0.5, edgecolors="0.7", linewidth=0.5)
+
+    def ticks(v):
+        return [f"{t:.3g}" if isinstance(t, float | np.floating) else str(t) for t in v]
+
+    ax.set_xticks(range(len(xv)), ticks(xv), fontsize=8)
+    ax.set_yticks(range(len(yv)), ticks(yv), fontsize=8)
+    ax.set_xlabel(_label(ds, x))
+    ax.set_ylabel(_label(ds, y))
+    present = [n for n in names if (grid == n).any()]
+    ax.legend(handles=[Patch(facecolor=OUTCOME_COLOURS.get(n, "#ffff00"), edgecolor="0.5", label=n)
+                       for n in present], loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    ax.set_title("state diagram: outcome of each run", fontsize=10)
+    foot = list(notes) + more
+    if foot:
+        fig.text(0.01, 0.005, "\n".join(foot[:3]), fontsize=6, va="bottom")
+    fig.tight_layout(rect=(0, 0.04 if foot else 0, 1, 1))
+    return fig
+
+
+def plot_state_diagram(ds, path=None, x=None, y=None, notes=()):
+    """Draw a state diagram (:func:`draw_state_diagram`) and, with ``path`` (.png, .pdf or .svg), write it
+    atomically; returns the path, or the Figure without one."""
+    if path is not None:
+        path = check_output(path, (".png", ".pdf", ".svg"), "output")
+    fig = draw_state_diagram(ds, x, y, notes)
+    if path is None:
+        return fig
+    meta = {"Software": f"tetherflow {ds.attrs.get('tetherflow_version', '')}",
+            "Description": json.dumps({"dims": [str(d) for d in ds.dims]})}
+    p = Path(path)
+    return save_figure(fig, [(p, p.suffix.lower().lstrip("."))], meta)[0]

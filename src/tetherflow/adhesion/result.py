@@ -253,6 +253,18 @@ class AdhesionResult:
         """Write to netCDF atomically (no partial file on any failure)."""
         return write_netcdf(self.to_xarray(), path)
 
+    def to_csv(self, path):
+        """The trajectory columns (:data:`SERIES`) as CSV with a ``name [unit]`` header; seed, status, outcome and
+        warnings in ``#`` lines (the bond table and the events are in the netCDF file only). Written atomically."""
+        from .._io import csv_text, write_text
+
+        s = self.summary()
+        head = [f"tetherflow {self.version} many-bond adhesive dynamics; seed {self.seed}; stop {self.stop_reason}; "
+                f"status {self.status}; outcome {s['outcome']}"]
+        head += [f"warning: {w}" for w in self.warnings] + [f"invalid: {w}" for w in self.invalid]
+        units = {n: SERIES.get(n, ("", ""))[0] for n in self.data}
+        return write_text(path, csv_text(self.data, units, head))
+
     @classmethod
     def from_xarray(cls, ds) -> AdhesionResult:
         from .spec import AdhesionSpec

@@ -28,7 +28,8 @@ from ..scenario_file import (
     write_example,
 )
 from ..tethers import REGISTRY
-from ..validation import check_choice
+from ..validation import ParameterError, check_choice, check_int
+from . import adhesion as adhesion_cli
 from ._app import app
 from ._common import EXIT_INVALID, EXIT_IO, Phases, TimeBar, command, duration, fail, progress_wanted, to_json
 
@@ -127,6 +128,8 @@ def run_command(
     csv: bool = typer.Option(False, "--csv", metavar="",
                              help="Also write the time series as CSV beside the netCDF file."),
     as_json: bool = typer.Option(False, "--json", metavar="", help="Print a JSON summary instead of text."),
+    seed: int = typer.Option(None, "--seed", help="Seed of a many-bond run (a file with [adhesion]; default 0, "
+                             "recorded in the result)."),
 ):
     """Simulate a scenario file; save the trajectory (and the bond's survival) as netCDF, optionally CSV.
 
@@ -135,11 +138,20 @@ def run_command(
     variable `survival` and the attribute `survival_at_end`. An invalid result (the run failed numerically or left
     a model's range grossly) is written, reported in one line and exits with code 3.
 
+    A file with an [adhesion] table is a many-bond run (tetherflow.adhesion, docs/adhesion.md): its trajectory,
+    bond events and bond table are written, with the outcome (rolling, firm adhesion, ...) and the seed.
+
     Example: tetherflow run case.toml -o case.nc --csv
     """
     spec = load(scenario)
     out = check_output(Path(output) if output is not None else Path(Path(scenario).stem + ".nc"), ".nc",
                        "--output")
+    if spec.adhesion is not None:  # many bonds: tetherflow.adhesion
+        return adhesion_cli.run(spec, out, csv, check_int("--seed", seed, ge=0) if seed is not None else None,
+                                as_json)
+    if seed is not None:
+        raise ParameterError(f"--seed = {seed}: a single-tether run is deterministic; --seed is for files with an "
+                             "[adhesion] table")
     csv_path = check_output(out.with_suffix(".csv"), ".csv", "--csv") if csv else None
     with TimeBar(progress_wanted() and not as_json) as tbar:  # by simulated time: long runs show how far they are
         run = run_file(spec, progress=tbar.callback if tbar.bar is not None else None)
@@ -179,6 +191,8 @@ def info_command(
 
     Example: tetherflow info case.nc --json
     """
+    if adhesion_cli.info(result, as_json):  # a many-bond result
+        return
     run = Run.from_netcdf(result)
     if as_json:
         typer.echo(to_json({"file": str(result), **run.summary()}))
@@ -202,6 +216,9 @@ def plot_command(
     """
     out = check_output(Path(output) if output is not None else Path(Path(result).stem + ".png"), ".png",
                        "--output")
+    if (drawn := adhesion_cli.plot(result, out, bond)) is not None:  # a many-bond result or sweep
+        typer.echo(f"wrote {drawn}")
+        return
     the_bond = bond_preset(check_choice("--bond", bond, tuple(BOND_PRESETS))) if bond is not None else None
     with Phases(["reading " + Path(result).name, "drawing " + out.name], progress_wanted()) as bar:
         run = Run.from_netcdf(result)
