@@ -111,6 +111,10 @@ def _resolve(name) -> _Param:
     if not isinstance(name, str) or not name.strip():
         raise ParameterError(f"axis {name!r} is not a parameter name (e.g. 'flow.shear_rate_1_s')")
     key = name.strip()
+    if key.startswith("adhesion."):  # many-bond runs: the adhesion spec's parameters
+        from .adhesion import adhesion_param
+
+        return adhesion_param(key)
     if key == "forces.variant":
         key = "variant"
     if key in reg:

@@ -274,6 +274,7 @@ def sweep(
     on_batch=None,
     max_points: int | None = None,
     max_result_bytes: int | None = None,
+    adhesion=None,
 ):
     """Run a grid of scenarios and gather what is kept of each into an ``xarray.Dataset`` (see the module doc).
 
@@ -294,6 +295,8 @@ def sweep(
     seed : root seed of the per-point random streams. n_samples : bonds sampled per point for survival_sampled.
     progress : a tqdm bar on stderr as batches complete. on_batch : called as ``on_batch(done, total)`` after each
         batch is stored (raise from it to stop the sweep; what is stored stays).
+    adhesion : an :class:`~tetherflow.adhesion.AdhesionSpec`: a sweep of many-bond runs (``adhesion.*`` axes, the
+        run's summary kept; :mod:`tetherflow.sweep.adhesion`).
 
     Returns
     -------
@@ -302,7 +305,7 @@ def sweep(
     ``bond_json``, ``seed``, ``spec_sha256``, ``executor``).
     """
     plan = plan_sweep(base, axes, keep, bond, seed=seed, n_samples=n_samples, max_points=max_points,
-                      max_result_bytes=max_result_bytes)
+                      max_result_bytes=max_result_bytes, adhesion=adhesion)
     return run_plan(plan, client=client, scheduler=scheduler, workers=workers, parallel=parallel, store=store,
                     output=output, resume=resume, batch_size=batch_size, progress=progress, on_batch=on_batch)
 
@@ -394,6 +397,9 @@ def _run_in_store(plan, st, client, scheduler, workers, parallel, batch_size, pr
         "points_from_store": n_before,
         "store_notes": json.dumps(list(st.notes)),
     }
+    if plan.adhesion is not None:  # a many-bond sweep: its spec, and the rule of its seeds
+        attrs["adhesion_json"] = json.dumps(plan.adhesion.to_dict())
+        attrs["seed_rule"] = "every point runs with seed (or the adhesion.seed axis' value)"
     parts = st.read_all()
     ds = _assemble(plan, parts, attrs)
     ds.attrs["data_sha256"] = data_checksum(ds)

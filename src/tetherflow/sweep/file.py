@@ -79,6 +79,8 @@ def load_sweep_file(path) -> dict:
         raise ParameterError(f"[base] {e}") from None
     _check_units_given(d["axes"])
     kw = {"base": sf.scenario, "axes": d["axes"], "bond": sf.bond}
+    if sf.adhesion is not None:  # [base.adhesion]: a sweep of many-bond runs
+        kw["adhesion"] = sf.adhesion
     if "keep" in d:
         keep = d["keep"]
         if not isinstance(keep, list):

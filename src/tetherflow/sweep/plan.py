@@ -22,6 +22,7 @@ from ..run import bond_force
 from ..scenario import Scenario
 from ..tethers import TETHER_KINDS
 from ..validation import ParameterError, check_choice, check_int
+from . import adhesion as _adhesion
 from .axes import Axis, _resolve, _values
 
 #: Quantities kept per point by default (those needing a bond are left out when there is none).
@@ -48,6 +49,9 @@ QUANTITIES = {
     "trajectory": ("T", "", "the tension history (trajectory_time, trajectory_tension, trajectory_length)", False),
 }
 
+#: The quantities of a many-bond point (a base with [adhesion]): its run's summary (tetherflow.sweep.adhesion).
+QUANTITIES.update(_adhesion.quantities())
+
 #: Stochastic quantities, in the order that numbers their random streams (spawn_key = (point, position)).
 STOCHASTIC = ("survival_sampled", "rupture_time")
 
@@ -67,6 +71,8 @@ class SweepPlan:
     bond: object = None  # Bond or None
     seed: int = 0
     n_samples: int = 1000
+    #: The :class:`tetherflow.adhesion.AdhesionSpec` of a many-bond sweep, or None.
+    adhesion: object = None
 
     @property
     def dims(self) -> tuple:
@@ -82,7 +88,7 @@ class SweepPlan:
 
     def spec(self) -> dict:
         """Everything that decides the numbers, as plain JSON (its sha256 identifies the sweep in a store)."""
-        return {
+        out = {
             "base": _plain(self.base.to_dict()),
             "axes": {a.name: a.to_json() for a in self.axes},
             "keep": list(self.keep),
@@ -90,6 +96,9 @@ class SweepPlan:
             "seed": self.seed,
             "n_samples": self.n_samples,
         }
+        if self.adhesion is not None:  # (only then: the hash of a single-tether sweep is unchanged)
+            out["adhesion"] = self.adhesion.to_dict()
+        return out
 
     @property
     def sha256(self) -> str:
@@ -133,11 +142,12 @@ class SweepPlan:
             "bond": self.bond,
             "seed": self.seed,
             "n_samples": self.n_samples,
+            "adhesion": None if self.adhesion is None else self.adhesion.to_dict(),
         }
 
 
 def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: int = 1000,
-               max_points: int | None = None, max_result_bytes: int | None = None) -> SweepPlan:
+               max_points: int | None = None, max_result_bytes: int | None = None, adhesion=None) -> SweepPlan:
     """Validate a sweep without running it: the base scenario, the axes and their values, what to keep.
 
     Raises :class:`ParameterError` on a bad axis name or value (every value is put into the base scenario and
@@ -146,6 +156,9 @@ def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: in
     :data:`~tetherflow.constants.SWEEP_MAX_POINTS`) or a result estimated larger than ``max_result_bytes`` (default
     :data:`~tetherflow.constants.SWEEP_MAX_RESULT_BYTES`). What only a combination of values makes invalid (e.g.
     a tether too short for the cell) is recorded as that point's error when it runs.
+
+    ``adhesion`` (an :class:`~tetherflow.adhesion.AdhesionSpec`) makes it a sweep of many-bond runs: axes may then
+    be ``adhesion.*`` parameters and the run's summary quantities are kept (:mod:`tetherflow.sweep.adhesion`).
     """
     if isinstance(base, dict):
         base = Scenario.from_dict(base)
@@ -178,6 +191,7 @@ def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: in
         if not isinstance(bond, str):
             raise ParameterError(f"bond = {bond!r} is not a bond preset name or a Bond")
         bond = bond_preset(bond)
+    keep = _adhesion.check_plan(out, keep, adhesion)
     has_bond = bond is not None or any(a.name == "bond" for a in out)
     if keep is None:
         keep = tuple(q for q in DEFAULT_KEEP if has_bond or not QUANTITIES[q][3])
@@ -196,13 +210,15 @@ def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: in
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"seed = {seed!r} is not an integer >= 0")
     n_samples = check_int("n_samples", n_samples, ge=1, le=10**8)
-    plan = SweepPlan(base=base, axes=tuple(out), keep=keep, bond=bond, seed=int(seed), n_samples=n_samples)
+    plan = SweepPlan(base=base, axes=tuple(out), keep=keep, bond=bond, seed=int(seed), n_samples=n_samples,
+                     adhesion=adhesion)
     lim = C.SWEEP_MAX_POINTS if max_points is None else check_int("max_points", max_points, ge=1)
     if plan.size > lim:
         shape = " x ".join(str(n) for n in plan.shape)
         raise ParameterError(f"the sweep has {plan.size:.3g} points ({shape}), more than max_points = {lim:g}: "
                              "use fewer values, or raise max_points (max_points = ... in a sweep file)")
     _check_axis_values(plan)
+    _adhesion.check_values(plan)
     lim = C.SWEEP_MAX_RESULT_BYTES if max_result_bytes is None else check_int("max_result_bytes",
                                                                                max_result_bytes, ge=1)
     est = plan.result_bytes()
@@ -223,7 +239,7 @@ def _check_axis_values(plan: SweepPlan):
     task = plan.task()
     total = sum(len(a.values) for a in plan.axes)
     for a in plan.axes:
-        if a.type == "bond":
+        if a.type == "bond" or a.name.startswith("adhesion."):  # (adhesion values: sweep.adhesion.check_values)
             continue
         n = len(a.values)
         idx = range(n) if total <= _CHECK_VALUES else sorted({0, n - 1, *range(0, n, max(1, n // 100))})
@@ -338,6 +354,8 @@ def run_point(task: dict, index: int) -> dict:
     "invalid": the run failed numerically or left a model's range grossly (``error`` says why; its numbers are
     NaN); "error": the point could not run (e.g. a tether too short for the cell; ``error`` is the exception).
     """
+    if task.get("adhesion") is not None:  # a many-bond point
+        return _adhesion.run_point(task, index)
     try:
         sc, bond = point_scenario(task, index)
         traj = simulate(sc, bond)
