@@ -103,6 +103,18 @@ def test_example_files_parse():
     assert plan.axes[1].values == pytest.approx((0.0, 75e12, 250e12, 750e12), rel=1e-12)
 
 
+def test_init_adhesion_writes_the_example_and_refuses_to_overwrite(tmp_path):
+    p = tmp_path / "mine.toml"
+    res = runner.invoke(app, ["init", str(p), "--adhesion"])
+    assert res.exit_code == 0, res.output
+    text = p.read_text()
+    assert text.startswith("# mine.toml:") and "tetherflow info mine.nc" in text
+    assert scenario_file.loads(text).adhesion == scenario_file.load(EXAMPLES / "rolling.toml").adhesion
+    assert (EXAMPLES / "rolling.toml").read_text() == ad.file.example_text("rolling.toml")  # one text, no drift
+    _one_line_error(runner.invoke(app, ["init", str(p), "--adhesion"]), "already exists", "--force")
+    assert p.read_text() == text
+
+
 @pytest.mark.parametrize("change, names", [
     (("[adhesion.receptors]\ncount = 20000", "[adhesion.receptors]\ncuont = 20000"),
      ("adhesion.receptors.cuont", "did you mean count")),

@@ -343,3 +343,90 @@ def parse_adhesion(table: dict, *, where: str = "adhesion") -> S.AdhesionSpec:
         return S.AdhesionSpec(**out)
     except ParameterError as e:
         raise ParameterError(f"{where}: {e}") from None
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the example file (tetherflow init --adhesion; examples/rolling.toml is this text for name = "rolling.toml")
+# ---------------------------------------------------------------------------------------------------------------
+
+_EXAMPLE = """# {name}: a leukocyte rolling on E-selectin (many-bond adhesive dynamics, docs/adhesion.md)
+# The peer code's PSGL-1 / E-selectin set: r = 4.5 um, 20000 PSGL-1 sites, E-selectin at 750 per um^2 as a
+# continuum, Bell bonds k0 = 2.6 1/s, x_b = 0.018 nm at 310 K, springs of 100 dyn/cm and 27 nm.
+# Run: tetherflow run {name} --seed 1, then tetherflow info {stem}.nc and tetherflow plot {stem}.nc
+description = "PSGL-1 / E-selectin leukocyte at 10 1/s"
+preset = "exact"
+
+[fluid]
+density = "1000 kg/m^3"
+viscosity = "1 mPa*s"
+
+[cell]
+radius = "4.5 um"
+density = "1050 kg/m^3"            # 50 kg/m^3 above the fluid (the peer's value)
+
+[flow]
+shear_rate = "10 1/s"
+
+[forces]                           # drag only, as in the peer (switch lift, basset, inertia on to see them act)
+lift = false
+basset = false
+inertia = false
+added_mass = false
+normal_model = "brenner"
+
+[adhesion]
+motion = "free"                    # free | no_rotation | frozen
+
+[adhesion.receptors]
+count = 20000
+placement = "random"               # random | fibonacci | centre | explicit
+
+[adhesion.ligands]
+density = "750 1/um^2"
+placement = "continuum"            # random (Poisson) | lattice | continuum
+
+[adhesion.linker]
+kind = "spring"                    # spring | hookean | stiff | helix
+stiffness = "100 dyn/cm"
+rest_length = "27 nm"
+
+[adhesion.kinetics]
+bond = {kind = "bell", k0 = "2.6 1/s", x_b = "0.018 nm"}
+on_rate = "0.06 um^2/s"            # an area rate (times the ligand density) or a rate such as "45 1/s"
+temperature = "310 K"
+
+[adhesion.repulsion]
+balance_gap = "27.1 nm"            # the repulsion holds the cell's net weight at this gap
+balance_force = "0.187 pN"
+decay_length = "0.872 nm"
+
+[adhesion.start]
+gap = "27.1 nm"
+
+[adhesion.numerics]
+duration = "0.5 s"
+sample_interval = "1 ms"
+"""
+
+
+def example_text(name: str = "rolling.toml") -> str:
+    """The commented many-bond scenario written by ``tetherflow init --adhesion`` (the peer's PSGL-1 / E-selectin
+    leukocyte at 10 1/s; it parses back with :func:`tetherflow.scenario_file.loads` and runs in seconds)."""
+    return _EXAMPLE.replace("{name}", name).replace("{stem}", name.rsplit(".", 1)[0])
+
+
+def write_example(path, *, force: bool = False):
+    """Write :func:`example_text` to ``path`` atomically; an existing file is an error unless ``force``."""
+    from pathlib import Path
+
+    from .._io import write_text
+
+    p = Path(path)
+    if p.is_dir():
+        raise ParameterError(f"path = {str(p)!r} is a folder: give a file name such as {str(p / 'rolling.toml')!r}")
+    if p.exists() and not force:
+        raise ParameterError(f"path = {str(p)!r} already exists: use --force to overwrite it")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise ParameterError(f"path = {str(p)!r}: folder {str(parent)!r} does not exist")
+    return write_text(p, example_text(p.name))

@@ -108,11 +108,19 @@ def init_command(
                              "or table (the others are left as comments)."),
     tether: str = typer.Option("stiff", "--tether", help="Tether kind of the example: stiff, hookean or helix."),
     bond: str = typer.Option("fimh_mannose", "--bond", help="Bond preset of the example, or 'none' for no bond."),
+    adhesion: bool = typer.Option(False, "--adhesion", metavar="", help="Write a many-bond example instead (a "
+                                  "leukocyte rolling on E-selectin: an [adhesion] table)."),
 ):
     """Write a commented example scenario file (TOML) that `tetherflow run` accepts as it is.
 
     Example: tetherflow init case.toml --flow burst --tether helix
     """
+    if adhesion:  # many bonds: tetherflow.adhesion's example
+        from ..adhesion.file import write_example as write_adhesion_example
+
+        written = write_adhesion_example(path, force=force)
+        typer.echo(f"wrote {written}; run it with: tetherflow run {written}")
+        return
     check_choice("--flow", flow, EXAMPLE_FLOWS)
     check_choice("--tether", tether, EXAMPLE_TETHERS)
     check_choice("--bond", bond, tuple(BOND_PRESETS) + ("none",))
