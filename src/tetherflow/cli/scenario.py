@@ -195,7 +195,7 @@ def info_command(
     as_json: bool = typer.Option(False, "--json", metavar="", help="Print one JSON object (every parameter included)."),
 ):
     """Summarise a saved result: version, preset, stop reason, status, peak tension, survival, provenance,
-    warnings.
+    warnings (for a many-bond result: its outcome, velocities, bonds, pauses and seed).
 
     Example: tetherflow info case.nc --json
     """
@@ -219,6 +219,9 @@ def plot_command(
                              "(default: the run's own bond, if it has one)."),
 ):
     """Draw a saved result: force components, tension (and S(t)), the cell's path and the bond's survival.
+
+    A many-bond result (tetherflow run on a file with [adhesion]) is drawn as its path, rotation, bonds and gap; a
+    sweep of many-bond runs as its state diagram (the outcome class over two axes).
 
     Example: tetherflow plot case.nc -o case.png --bond papg_galabiose
     """
