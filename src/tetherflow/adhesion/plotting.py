@@ -129,12 +129,15 @@ def _outcome_grid(ds, x, y):
         raise ParameterError("result: no 'outcome' variable: a state diagram needs a sweep of a scenario with an "
                              "[adhesion] table (keep 'outcome') or tetherflow.adhesion.state_diagram's result")
     dims = list(da.dims)
-    big = [d for d in dims if da.sizes[d] > 1]
+    # replicates (seed axes) are reduced, not drawn, unless nothing else is left
+    cand = [d for d in dims if d.rsplit(".", 1)[-1] != "seed"]
+    cand = cand if len(cand) >= 2 else dims
+    big = [d for d in cand if da.sizes[d] > 1]
     if x is None:
-        shear = [d for d in big if "shear_rate" in d]
-        x = shear[0] if shear else (big[0] if big else dims[0])
+        shear = [d for d in cand if "shear_rate" in d]
+        x = shear[0] if shear else (big[0] if big else cand[0])
     if y is None:
-        rest = [d for d in big if d != x] or [d for d in dims if d != x]
+        rest = [d for d in big if d != x] or [d for d in cand if d != x]
         if not rest:
             raise ParameterError(f"result: a state diagram needs two dimensions; this one has only {x!r}")
         y = rest[0]
