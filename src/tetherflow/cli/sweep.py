@@ -58,7 +58,8 @@ def sweep_command(
     """Run a parameter grid (a base scenario and axes) on Dask into one netCDF/zarr Dataset.
 
     Each finished batch is stored as it completes; after an interruption, --resume computes only the points
-    that are missing. A point that fails is recorded with its error and the others go on.
+    that are missing. A point that fails is recorded with its error and the others go on. A base scenario with an
+    [adhesion] table sweeps many-bond runs (adhesion.* axes; tetherflow plot draws the state diagram).
 
     Example: tetherflow sweep grid.toml -o grid.nc --workers 2
     """

@@ -4,7 +4,9 @@
 - :mod:`.plan`: the validated plan, and what a worker runs (one point, one batch);
 - :mod:`.store`: where finished batches go (a spec hash and batch files);
 - :mod:`.driver`: Dask, the store, assembling the Dataset, writing it;
-- :mod:`.file`: sweep TOML files.
+- :mod:`.file`: sweep TOML files;
+- :mod:`.adhesion`: sweeps of many-bond runs (a base with ``[adhesion]``: ``adhesion.*`` axes, the run's summary
+  per point, the state diagram; docs/adhesion.md).
 
 The user guide is ``docs/sweeps.md``.
 """
