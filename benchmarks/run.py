@@ -41,7 +41,7 @@ def scenario(steps_per, history="exp", basset=True, s=1000.0, extrapolate=False)
     # the L1 reference is O(N^2): its cost guard counts steps to the time limit, the run stops at the wall (~4/S)
     num = tf.Numerics(steps_per_shear_time=steps_per, history=history, extrapolate=extrapolate,
                       max_l1_steps=10**8)
-    sc = tf.presets.scenario(shear_rate=s, numerics=num)
+    sc = tf.presets.scenario(shear_rate_1_s=s, numerics=num)
     if not basset:
         sc = sc.replace(forces=sc.forces.variant("no_basset"))
     return sc
@@ -189,7 +189,7 @@ def main(argv=None):
         found = None
         for rtol in (target * 10, target * 3, target, target / 3, target / 10, target / 30, target / 100):
             num = tf.Numerics(adaptive=True, rtol=rtol)
-            sc = tf.presets.scenario(shear_rate=1000.0, numerics=num)
+            sc = tf.presets.scenario(shear_rate_1_s=1000.0, numerics=num)
             sc = sc.replace(forces=sc.forces.variant("no_basset"))
             tf.simulate(sc)  # compiled and the step sizes warmed up outside the timing
             e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)

@@ -139,7 +139,7 @@ def test_exp_history_matches_l1_reference(scheme):
     """The exponential-sum history reproduces the exact product integration of the same interpolant (the "l1"
     reference) to 1e-6 relative in tether force, for both schemes."""
     for s in (10.0, 10000.0):
-        base = tf.presets.scenario(shear_rate=s)
+        base = tf.presets.scenario(shear_rate_1_s=s)
         ref = tf.simulate(base.replace(numerics=tf.Numerics(history="l1", scheme=scheme)))
         fast = tf.simulate(base.replace(numerics=tf.Numerics(history="exp", scheme=scheme)))
         assert len(ref.t) == len(fast.t)
@@ -149,7 +149,7 @@ def test_exp_history_matches_l1_reference(scheme):
 
 def test_hookean_with_large_stiffness_approaches_stiff():
     """A Hookean tether with very large k follows the stiff tether's force history (physics.md §4)."""
-    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=2300)
+    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=2300)
     stiff = tf.simulate(base)
     devs = []
     for k in (2e-3, 2e-2, 2e-1, 2e2):
@@ -164,7 +164,7 @@ def test_hookean_with_large_stiffness_approaches_stiff():
 
 def test_reproducible_and_round_trip(tmp_path):
     """The same inputs give the same numbers; netCDF round-trips the data and the parameters."""
-    sc = tf.presets.scenario(shear_rate=1000)
+    sc = tf.presets.scenario(shear_rate_1_s=1000)
     a, b = tf.simulate(sc), tf.simulate(sc)
     np.testing.assert_array_equal(a.tension, b.tension)
     path = a.to_netcdf(tmp_path / "a.nc")
@@ -180,21 +180,21 @@ def test_reproducible_and_round_trip(tmp_path):
 
 def test_lift_validity_warning_for_large_cell_at_high_shear():
     """r = 5 um at S = 1e4 1/s leaves the lift's range (the paper drops it); 2000 1/s does not."""
-    hi = tf.simulate(tf.presets.scenario(radius="5 um", length="10 um", shear_rate=1e4))
-    lo = tf.simulate(tf.presets.scenario(radius="5 um", length="10 um", shear_rate=2000))
+    hi = tf.simulate(tf.presets.scenario(radius="5 um", length="10 um", shear_rate_1_s=1e4))
+    lo = tf.simulate(tf.presets.scenario(radius="5 um", length="10 um", shear_rate_1_s=2000))
     assert any(w.startswith("lift:") for w in hi.warnings)
     assert not any(w.startswith("lift:") for w in lo.warnings)
 
 
 def test_stop_at_wall_is_exact_height():
-    tr = tf.simulate(tf.presets.scenario(shear_rate=100))
+    tr = tf.simulate(tf.presets.scenario(shear_rate_1_s=100))
     assert tr.stop_reason == "wall"
     assert tr["y"][-1] == pytest.approx(1.2e-6, rel=1e-12)
     assert np.all(tr["y"][:-1] > 1.2e-6)
 
 
 def test_time_limit_reported():
-    sc = tf.presets.scenario(shear_rate=100, numerics=tf.Numerics(max_shear_times=1.0))
+    sc = tf.presets.scenario(shear_rate_1_s=100, numerics=tf.Numerics(max_shear_times=1.0))
     tr = tf.simulate(sc)
     assert tr.stop_reason == "time_limit"
     assert any(w.startswith("time_limit") for w in tr.warnings)
@@ -203,8 +203,8 @@ def test_time_limit_reported():
 
 def test_stokes_independent_of_densities():
     """The Stokes variant has no inertia, buoyancy or history: densities cannot matter."""
-    a = tf.simulate(tf.presets.scenario(shear_rate=100, variant="stokes"))
-    b = tf.simulate(tf.presets.scenario(shear_rate=100, variant="stokes", cell_density=3000,
+    a = tf.simulate(tf.presets.scenario(shear_rate_1_s=100, variant="stokes"))
+    b = tf.simulate(tf.presets.scenario(shear_rate_1_s=100, variant="stokes", cell_density_kg_m3=3000,
                                         fluid=tf.Fluid(density_kg_m3=1200)))
     np.testing.assert_allclose(a.tension, b.tension, rtol=1e-13)
 
@@ -218,7 +218,8 @@ def test_fast_history_matches_reference_on_all_table_cases():
     for case in TABLE_CASES.values():
         for s in case["shear_rates_1_s"]:
             for v in ("full", "no_inertia", "no_normal"):
-                base = tf.presets.scenario(radius=case["radius_m"], length=case["length_m"], shear_rate=s, variant=v)
+                base = tf.presets.scenario(radius_m=case["radius_m"], length_m=case["length_m"], shear_rate_1_s=s,
+                                           variant=v)
                 ref = tf.simulate(base.replace(numerics=tf.Numerics(history="l1")))
                 fast = tf.simulate(base.replace(numerics=tf.Numerics(history="exp")))
                 assert len(ref.t) == len(fast.t)
@@ -239,7 +240,7 @@ def test_tables_unchanged_by_fast_history():
 
 def test_step_refinement_meets_tolerance_or_warns():
     """numerics.rtol refines the step until successive runs agree; an unreachable rtol gives a warning."""
-    base = tf.presets.scenario(shear_rate=1000)
+    base = tf.presets.scenario(shear_rate_1_s=1000)
     ok = tf.simulate(base.replace(numerics=tf.Numerics(steps_per_shear_time=50, rtol=2e-3)))
     conv = ok.info["convergence"]
     assert conv["estimated_rel_error"] <= 2e-3
@@ -276,7 +277,7 @@ def test_richardson_extrapolation_removes_the_leading_error(scheme, expected):
     assert np.all(order > expected - 0.25), order
     assert tr.stop_reason == "wall" and tr["y"][-1] == pytest.approx(1.2e-6, rel=1e-9)
     if scheme == "euler":
-        base = tf.presets.scenario(shear_rate=1000)
+        base = tf.presets.scenario(shear_rate_1_s=1000)
         num = tf.Numerics(scheme="euler")
         fine = tf.simulate(base.replace(numerics=dataclasses.replace(num, steps_per_shear_time=3200)))
         ex = tf.simulate(base.replace(numerics=dataclasses.replace(num, steps_per_shear_time=100, extrapolate=True)))

@@ -27,8 +27,8 @@ def _scenario(c):
     teth = {"stiff": tf.Stiff(L), "hookean": tf.Hookean(L, stiffness_n_per_m=2e-3),
             "helix": tf.HelixPilus(L)}[c["tether"]]
     return tf.presets.scenario(
-        c["preset"], radius=r, length=L, shear_rate=c["shear"], tether=teth, variant=c["variant"],
-        cell_density=c["rho_s"], numerics=tf.Numerics(steps_per_shear_time=100, max_shear_times=40),
+        c["preset"], radius_m=r, length_m=L, shear_rate_1_s=c["shear"], tether=teth, variant=c["variant"],
+        cell_density_kg_m3=c["rho_s"], numerics=tf.Numerics(steps_per_shear_time=100, max_shear_times=40),
     )
 
 
@@ -65,7 +65,7 @@ def test_every_valid_scenario_gives_finite_forces_and_a_stop_reason(c):
 @settings(max_examples=25, deadline=None)
 @given(st.floats(1.0, 1e4), st.floats(0.5e-6, 5e-6), st.floats(500.0, 3000.0), st.floats(800.0, 1500.0))
 def test_stokes_variant_is_independent_of_densities(shear, r, rho_s, rho_f):
-    base = tf.presets.scenario(radius=r, length=2 * r, shear_rate=shear, variant="stokes")
+    base = tf.presets.scenario(radius_m=r, length_m=2 * r, shear_rate_1_s=shear, variant="stokes")
     a = tf.simulate(base)
     b = tf.simulate(base.replace(cell=tf.Cell(r, rho_s), fluid=tf.Fluid(density_kg_m3=rho_f)))
     np.testing.assert_allclose(a.tension, b.tension, rtol=1e-12, atol=0)
@@ -75,8 +75,8 @@ def test_stokes_variant_is_independent_of_densities(shear, r, rho_s, rho_f):
 @given(st.floats(1.0, 1e4), st.floats(0.5e-6, 5e-6))
 def test_stokes_scales_linearly_with_shear_in_shear_time(shear, r):
     """Stokes drag only: T / (6 pi eta r R S) as a function of S t does not depend on S (exact scaling)."""
-    a = tf.simulate(tf.presets.scenario(radius=r, length=2 * r, shear_rate=shear, variant="stokes"))
-    b = tf.simulate(tf.presets.scenario(radius=r, length=2 * r, shear_rate=10 * shear, variant="stokes"))
+    a = tf.simulate(tf.presets.scenario(radius_m=r, length_m=2 * r, shear_rate_1_s=shear, variant="stokes"))
+    b = tf.simulate(tf.presets.scenario(radius_m=r, length_m=2 * r, shear_rate_1_s=10 * shear, variant="stokes"))
     assert len(a.t) == len(b.t)
     np.testing.assert_allclose(10 * a.tension, b.tension, rtol=1e-9)
     np.testing.assert_allclose(a.t, 10 * b.t, rtol=1e-12)

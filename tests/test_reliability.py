@@ -195,7 +195,7 @@ def test_no_numpy_warning_leaks(recwarn):
 
 def test_near_zero_shear_converges():
     def wall_time(s, n):
-        return tf.simulate(tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=s,
+        return tf.simulate(tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=s,
                                                numerics=tf.Numerics(steps_per_shear_time=n))).end_time
 
     coarse, fine = wall_time("1e-3 1/s", 400), wall_time("1e-3 1/s", 3200)

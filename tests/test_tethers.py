@@ -51,13 +51,13 @@ def test_u_max_from_rod_geometry():
 def test_helix_caps_force_while_uncoiling_and_stays_coiled_at_low_shear():
     """At 2300 1/s the pilus uncoils and the tension stays near the ~120 pN cap of Zakrisson 2013; at 100 1/s the
     tension never reaches F_ss and the pilus behaves as a stiff rod (same force history as Stiff)."""
-    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=2300)
+    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=2300)
     hx = tf.simulate(base.replace(tether=tf.HelixPilus(3e-6)))
     st = tf.simulate(base)
     assert hx.reached_wall
     assert 0 < hx["extension"].max() < tf.HelixPilus(3e-6).u_max_m
     assert 90e-12 < hx.peak()[1] < 140e-12 < st.peak()[1]
-    lo = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=100)
+    lo = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=100)
     hl = tf.simulate(lo.replace(tether=tf.HelixPilus(3e-6)))
     sl = tf.simulate(lo)
     assert hl["extension"].max() == 0.0
@@ -65,7 +65,7 @@ def test_helix_caps_force_while_uncoiling_and_stays_coiled_at_low_shear():
 
 
 def test_helix_fully_uncoiled_becomes_stiff_linker():
-    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=8000)
+    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=8000)
     h = tf.HelixPilus(3e-6)
     tr = tf.simulate(base.replace(tether=h))
     u = tr["extension"]
@@ -89,7 +89,7 @@ def test_helix_validation(kwargs, name):
 def test_hookean_validation_and_slack():
     with pytest.raises(ParameterError, match="tether.stiffness_n_per_m"):
         tf.Hookean(3e-6, stiffness_n_per_m=0)
-    tr = tf.simulate(tf.presets.scenario(shear_rate=100, tether=tf.Hookean(2e-6, stiffness_n_per_m=200e-6)))
+    tr = tf.simulate(tf.presets.scenario(shear_rate_1_s=100, tether=tf.Hookean(2e-6, stiffness_n_per_m=200e-6)))
     assert np.all(tr.tension >= 0)
     assert np.all(tr.tension[tr["extension"] <= 0] == 0)
 
@@ -110,7 +110,7 @@ def test_hookean_2000_close_to_stiff_as_paper_says():
     """The paper: with k = 2000 pN/um the response is similar to the stiff tether's."""
     from tetherflow.tethers import tether_preset
 
-    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=2300)
+    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=2300)
     st = tf.simulate(base)
     hk = tf.simulate(base.replace(tether=tether_preset("hookean_2000", 3e-6)))
     assert hk.peak()[1] == pytest.approx(st.peak()[1], rel=0.02)
@@ -120,7 +120,7 @@ def test_hookean_2000_close_to_stiff_as_paper_says():
 def test_helix_series_spring_tends_to_rigid_yielding():
     """A region-I spring in series: as its stiffness grows the force history approaches the rigid-yield model;
     a soft spring delays the wall and lowers the force once the pilus is fully uncoiled (physics.md §4)."""
-    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=2300)
+    base = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate_1_s=2300)
     rigid = tf.simulate(base.replace(tether=tf.HelixPilus(3e-6)))
     devs = []
     for ks in (1e-3, 1e-2, 1e-1, 1.0):

@@ -22,16 +22,19 @@ if _sys.argv and _os.path.basename(_sys.argv[0]) == "tetherflow":  # the command
 
 from . import bonds, constants, flows, presets, scenario_file  # noqa: E402
 from ._version import __version__  # noqa: E402
+from .channel import Capillary, ParallelPlate  # noqa: E402
 from .engine import simulate  # noqa: E402
 from .result import Trajectory  # noqa: E402
 from .run import Run, run_file  # noqa: E402
-from .scenario import VARIANTS, Cell, Flow, Fluid, ForceModel, Numerics, Scenario  # noqa: E402
+from .scenario import VARIANTS, Cell, ChamberFlow, Flow, Fluid, ForceModel, Numerics, Scenario  # noqa: E402
 from .sweep import sweep  # noqa: E402
 from .tethers import Free, HelixPilus, Hookean, Stiff  # noqa: E402
 from .validation import ParameterError  # noqa: E402
 
 __all__ = [
     "VARIANTS",
+    "Capillary",
+    "ChamberFlow",
     "Cell",
     "Flow",
     "Fluid",
@@ -40,6 +43,7 @@ __all__ = [
     "HelixPilus",
     "Hookean",
     "Numerics",
+    "ParallelPlate",
     "ParameterError",
     "Run",
     "Scenario",

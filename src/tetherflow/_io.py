@@ -186,16 +186,25 @@ def write_dir(path, writer) -> Path:
 
 
 def csv_text(columns: dict, units: dict, comments=()) -> str:
-    """A CSV table: ``#`` comment lines, a header of ``name [unit]`` and one row per sample (10 significant
-    digits)."""
+    """A CSV table: ``#`` comment lines, a comment line with each column's unit (aligned with the columns, so a
+    spreadsheet shows it above the names; ``pandas.read_csv(path, comment="#")`` skips it), a header of names and
+    one row per sample (10 significant digits)."""
     names = list(columns)
-    header = ",".join(f"{n} [{units.get(n, '')}]" for n in names)
     table = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
     buf = io.StringIO()
     for c in comments:
         buf.write("# " + " ".join(str(c).split()) + "\n")
-    np.savetxt(buf, table, delimiter=",", header=header, comments="", fmt="%.10g")
+    buf.write("# units of the columns below:\n")
+    buf.write("# " + ",".join(units.get(n, "") or "1" for n in names) + "\n")
+    np.savetxt(buf, table, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
     return buf.getvalue()
+
+
+def csv_units(text: str) -> dict:
+    """The column -> unit mapping of a table written by :func:`csv_text` (read back from its text)."""
+    lines = text.splitlines()
+    i = next(k for k, ln in enumerate(lines) if not ln.startswith("#"))
+    return dict(zip(lines[i].split(","), lines[i - 1][2:].split(","), strict=True))
 
 
 def read_input(path, where: str, what: str) -> bytes:

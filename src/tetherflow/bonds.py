@@ -53,10 +53,13 @@ import numpy as np
 from ._jit import jit
 from ._util import plain
 from .constants import BOLTZMANN_J_K, EXP_ARG_CAP, KBT_DEFAULT_J
+from .units import SI_UNITS, as_si, friendly_keywords, nested
 from .validation import ParameterError, check_choice, check_int, check_real
 
 __all__ = [
     "BOND_CLASSES",
+    "BOND_COMMON_KEYS",
+    "BOND_KEYS",
     "BOND_PRESETS",
     "bond_from_dict",
     "bond_to_dict",
@@ -107,9 +110,11 @@ _GL_X = 0.5 * (_GL_X_NP + 1.0)
 _GL_W = 0.5 * _GL_W_NP
 
 
-def thermal_energy_j(temperature_k: float) -> float:
-    """Thermal energy k_B T in joules at ``temperature_k`` kelvin (k_B exact, SI 2019)."""
-    return BOLTZMANN_J_K * check_real("temperature_k", temperature_k, gt=0, unit="K")
+def thermal_energy_j(temperature_k) -> float:
+    """Thermal energy k_B T in joules at ``temperature_k`` kelvin (k_B exact, SI 2019); a string or pint quantity
+    may be in K or degrees Celsius (``"37 degC"``)."""
+    return BOLTZMANN_J_K * check_real("temperature_k", as_si("temperature_k", temperature_k, "temperature"), gt=0,
+                                      unit="K")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -805,12 +810,49 @@ class Bond:
         return {"kind": self.kind, **dataclasses.asdict(self)}
 
 
+#: Parameter keys per bond kind, as in scenario files and as keyword aliases of the constructors
+#: (``BellBond(k0="0.01 1/s", x_b="0.5 nm")``): key -> (dataclass field, quantity kind; "vector:"/"matrix:"
+#: prefixes for lists of quantities, "sign" for +-1 numbers, "initial" for a Markov start distribution).
+BOND_KEYS = {
+    "bell": {"k0": ("k0_1_s", "rate"), "x_b": ("x_b_m", "length")},
+    "catch_slip": {"k_c": ("k_c_1_s", "rate"), "x_c": ("x_c_m", "length"), "k_s": ("k_s_1_s", "rate"),
+                   "x_s": ("x_s_m", "length")},
+    "dembo": {"k0": ("k0_1_s", "rate"), "sigma": ("sigma_n_per_m", "stiffness"),
+              "sigma_ts": ("sigma_ts_n_per_m", "stiffness")},
+    "markov": {"unbind_k0": ("unbind_k0_1_s", "vector:rate"), "unbind_x": ("unbind_x_m", "vector:length"),
+               "switch_k0": ("switch_k0_1_s", "matrix:rate"), "switch_x": ("switch_x_m", "matrix:length"),
+               "unbind_sign": ("unbind_sign", "vector:sign"), "switch_sign": ("switch_sign", "matrix:sign"),
+               "initial": ("initial", "initial")},
+}
+#: Keys every bond kind takes: k_B T as an energy, or a temperature (K or degC) converted to k_B T.
+BOND_COMMON_KEYS = {"kbt": ("kbt_j", "energy"), "temperature": ("kbt_j", "temperature")}
+
+
+def _bond_keywords(kind: str):
+    """The constructor's keyword aliases of a bond kind (:func:`tetherflow.units.friendly_keywords`)."""
+    aliases = {k: v for k, v in BOND_KEYS[kind].items() if v[1] != "initial" and not v[1].endswith(":sign")}
+    aliases["kbt"] = BOND_COMMON_KEYS["kbt"]
+    aliases["temperature"] = ("kbt_j", "temperature", thermal_energy_j)
+    return friendly_keywords(aliases)
+
+
+def _si_fields(bond):
+    """The one unit rule (tetherflow.units): SI-named fields also take strings with units and pint quantities."""
+    for fld, kind in list(BOND_KEYS[bond.kind].values()) + [BOND_COMMON_KEYS["kbt"]]:
+        v = getattr(bond, fld)
+        if kind.startswith(("vector:", "matrix:")):
+            object.__setattr__(bond, fld, nested(fld, v, kind.split(":")[1]))
+        elif kind in SI_UNITS:
+            object.__setattr__(bond, fld, as_si(fld, v, kind))
+
+
 def _check_tags(bond):
     check_choice("provenance", bond.provenance, PROVENANCE_TAGS)
     if not isinstance(bond.name, str) or not bond.name:
         raise ParameterError(f"name = {bond.name!r} is not a non-empty string")
 
 
+@_bond_keywords("bell")
 @dataclass(frozen=True)
 class BellBond(Bond):
     """Slip bond of Bell (1978): k(F) = k0 exp(F x_b / k_BT).
@@ -840,6 +882,7 @@ class BellBond(Bond):
     kind = "bell"
 
     def __post_init__(self):
+        _si_fields(self)
         object.__setattr__(self, "k0_1_s", check_real("k0_1_s", self.k0_1_s, gt=0, unit="1/s"))
         object.__setattr__(self, "x_b_m", _check_x("x_b_m", self.x_b_m))
         object.__setattr__(self, "kbt_j", _check_kbt(self.kbt_j))
@@ -850,6 +893,7 @@ class BellBond(Bond):
         return _make_terms([(0, 1, self.k0_1_s, self.x_b_m / self.kbt_j, 0.0)])
 
 
+@_bond_keywords("catch_slip")
 @dataclass(frozen=True)
 class CatchSlipBond(Bond):
     """Two-pathway catch-slip bond: k(F) = k_c exp(-F x_c / k_BT) + k_s exp(F x_s / k_BT).
@@ -880,6 +924,7 @@ class CatchSlipBond(Bond):
     kind = "catch_slip"
 
     def __post_init__(self):
+        _si_fields(self)
         object.__setattr__(self, "k_c_1_s", check_real("k_c_1_s", self.k_c_1_s, gt=0, unit="1/s"))
         object.__setattr__(self, "x_c_m", _check_x("x_c_m", self.x_c_m))
         object.__setattr__(self, "k_s_1_s", check_real("k_s_1_s", self.k_s_1_s, gt=0, unit="1/s"))
@@ -897,6 +942,7 @@ class CatchSlipBond(Bond):
         )
 
 
+@_bond_keywords("dembo")
 @dataclass(frozen=True)
 class DemboBond(Bond):
     """Dembo's spring model of a bond, as a closed-form dissociation rate under a force F.
@@ -936,6 +982,7 @@ class DemboBond(Bond):
     kind = "dembo"
 
     def __post_init__(self):
+        _si_fields(self)
         object.__setattr__(self, "k0_1_s", check_real("k0_1_s", self.k0_1_s, gt=0, unit="1/s"))
         object.__setattr__(self, "sigma_n_per_m", check_real(
                 "sigma_n_per_m", self.sigma_n_per_m, ge=_SIGMA_MIN_N_PER_M, le=_SIGMA_MAX_N_PER_M, unit="N/m"
@@ -989,6 +1036,7 @@ def _check_sign(name, value):
     return value
 
 
+@_bond_keywords("markov")
 @dataclass(frozen=True)
 class MarkovBond(Bond):
     """General bond with N bound states and one absorbing unbound state, Bell-type rates (physics.md §5).
@@ -1041,6 +1089,7 @@ class MarkovBond(Bond):
     kind = "markov"
 
     def __post_init__(self):
+        _si_fields(self)
         try:
             n = len(self.unbind_k0_1_s)
         except TypeError:

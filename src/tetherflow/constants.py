@@ -24,8 +24,13 @@ VISCOSITY_PA_S = 1.0e-3
 #: Default cell density, kg/m^3 (physics.md §3.5 [inferred]: rho_s - rho_f ~ 70 kg/m^3 fixes Table 1's buoyancy).
 CELL_DENSITY_KG_M3 = 1070.0
 
-#: Stop when the centre reaches this height in sphere radii (physics.md §1 [paper]).
+#: Stop when the centre reaches this height in sphere radii (physics.md §1 [paper]); the default of
+#: ``numerics.stop_height``.
 STOP_HEIGHT_RADII = 1.2
+#: Valid range of ``numerics.stop_height`` in sphere radii: above contact (a gap of at least 0.1 % of r, where the
+#: wall corrections are still evaluated accurately, hydro.wall) and at most 1000 r (it must also lie below the
+#: start height, checked with the tether).
+STOP_HEIGHT_RANGE_RADII = (1.001, 1e3)
 
 #: Default number of time steps per natural time unit 1/S (physics.md §7: Table 1 converges at ~400).
 STEPS_PER_SHEAR_TIME = 400
@@ -103,6 +108,19 @@ STIFFNESS_MAX_N_PER_M = 1e12
 TIME_MAX_S = 1e12
 #: Smallest and largest accuracy asked of the exponential-sum history kernel (double precision bounds it).
 HISTORY_TOL_RANGE = (1e-14, 1e-2)
+
+# --- flow chambers (tetherflow.channel) ---------------------------------------------------------------------------
+#: Largest height of the cell's top above the wall (start distance R0 + r), as a fraction of the channel's depth
+#: H (plate gap or tube diameter): near the wall u = S y (1 - y/H), so at 10 % of H the flow is within 10 % of the
+#: linear shear the model assumes (and the shear rate at the cell's centre within ~15 %). Above it: an error.
+CHANNEL_FIT_FRACTION = 0.1
+#: Channel Reynolds number rho U D_h / eta above which the flow may leave the laminar range (pipe and duct flows
+#: turn transitional above ~2000-2300; Shah & London 1978): a warning, the Poiseuille profile may not hold.
+CHANNEL_REYNOLDS_LAMINAR = 2000.0
+#: Valid range of a channel's height, width or diameter, m (100 nm to 1 m).
+CHANNEL_SIZE_RANGE_M = (1e-7, 1.0)
+#: Largest volumetric flow rate, m^3/s (1 m^3/s; a syringe pump gives ~1e-12 to 1e-6).
+FLOW_RATE_MAX_M3_S = 1.0
 
 # --- sweep limits, checked when a sweep is planned (raise them with max_points= / max_result_bytes=) --------------
 #: Largest number of points of one sweep.

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from .scenario import Cell, Flow, Fluid, ForceModel, Numerics, Scenario
 from .tethers import Stiff
-from .units import to_si
+from .units import as_si, quantity_arg
 from .validation import ParameterError
 
 FORCE_PRESETS = {
@@ -49,28 +49,54 @@ def force_model(preset: str) -> ForceModel:
     return FORCE_PRESETS[preset]
 
 
+def _pick(name: str, value, si_name: str, si_value, kind: str, default: str):
+    """One of a quantity keyword (``radius="1.5 um"``) and its SI keyword (``radius_m=1.5e-6``) -> SI float."""
+    if value is not None and si_value is not None:
+        raise ParameterError(f"{name} and {si_name} are both given: give one of them")
+    if si_value is not None:
+        return as_si(si_name, si_value, kind)
+    return quantity_arg(name, default if value is None else value, kind, si_name)
+
+
 def scenario(
     preset: str = DEFAULT_PRESET,
     *,
-    radius="1 um",
-    length="2 um",
-    shear_rate="100 1/s",
+    radius=None,
+    length=None,
+    shear_rate=None,
     tether=None,
     variant: str = "full",
     numerics: Numerics | None = None,
     fluid: Fluid | None = None,
     cell_density=None,
+    flow: Flow | None = None,
+    radius_m=None,
+    length_m=None,
+    shear_rate_1_s=None,
+    cell_density_kg_m3=None,
 ) -> Scenario:
-    """Build a scenario from a preset; quantities are numbers in SI or strings with units (``"1.5 um"``)."""
+    """Build a scenario from a preset, with the one unit rule of :mod:`tetherflow.units`.
+
+    ``radius``, ``length``, ``shear_rate``, ``cell_density``: strings with units (``"1.5 um"``) or pint
+    quantities; a bare number there is refused. ``radius_m``, ``length_m``, ``shear_rate_1_s``,
+    ``cell_density_kg_m3``: the same in SI (bare numbers, or quantities). Defaults: r = 1 um, L = 2 um (a
+    :class:`~tetherflow.tethers.Stiff` rod unless ``tether`` is given), S = 100 1/s (a constant flow unless ``flow``
+    is given, e.g. :meth:`Flow.from_flow_rate`).
+    """
     fm = force_model(preset).variant(variant)
-    r = to_si("radius", radius, "length")
-    L = to_si("length", length, "length")
-    s = to_si("shear_rate", shear_rate, "rate")
-    cell = Cell(radius_m=r) if cell_density is None else Cell(r, to_si("cell_density", cell_density, "density"))
+    r = _pick("radius", radius, "radius_m", radius_m, "length", "1 um")
+    L = _pick("length", length, "length_m", length_m, "length", "2 um")
+    if flow is not None and (shear_rate is not None or shear_rate_1_s is not None):
+        raise ParameterError("shear_rate and flow are both given: give one of them")
+    s = _pick("shear_rate", shear_rate, "shear_rate_1_s", shear_rate_1_s, "rate", "100 1/s")
+    if cell_density is None and cell_density_kg_m3 is None:
+        cell = Cell(radius_m=r)
+    else:
+        cell = Cell(r, _pick("cell_density", cell_density, "cell_density_kg_m3", cell_density_kg_m3, "density", ""))
     teth = tether if tether is not None else Stiff(length_m=L)
     return Scenario(
         cell=cell,
-        flow=Flow(shear_rate_1_s=s),
+        flow=flow if flow is not None else Flow(shear_rate_1_s=s),
         tether=teth,
         fluid=fluid or Fluid(),
         forces=fm,

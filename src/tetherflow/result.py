@@ -15,6 +15,7 @@ from ._util import plain as _plain
 from ._version import __version__
 from .bonds import bond_from_dict
 from .scenario import Scenario, flatten
+from .units import output_columns
 from .validation import ParameterError
 
 #: Per-column units and descriptions of the time series (SI).
@@ -161,7 +162,7 @@ class Trajectory:
             "scenario_json": json.dumps(self.scenario.to_dict()),
             "info_json": json.dumps(self.info),
         }
-        for k, v in flatten(self.scenario.to_dict()).items():
+        for k, v in flatten(self.scenario.used_dict()).items():  # the values used (a default rule resolved)
             if v is None:
                 v = "none"
             elif isinstance(v, bool):
@@ -200,10 +201,16 @@ class Trajectory:
         lines.append("scenario: " + json.dumps(self.scenario.to_dict()))
         return lines
 
-    def to_csv(self, path) -> Path:
-        """Write the time series as CSV with a header of name [unit]; provenance in leading '#' lines."""
-        units = {n: SERIES.get(n, ("", ""))[0] for n in self.data}
-        return write_text(path, csv_text(self.data, units, self.csv_comments()))
+    def csv_columns(self, units: str = "si") -> tuple[dict, dict]:
+        """The time series as CSV columns, named as in netCDF (``time``, ``x``, ``tension``, ...), in SI units or
+        ``units="friendly"`` ones (ms, µm, µm/s, pN; :data:`tetherflow.units.FRIENDLY_UNITS`): (columns, units)."""
+        return output_columns(self.data, {n: SERIES.get(n, ("", ""))[0] for n in self.data}, units)
+
+    def to_csv(self, path, *, units: str = "si") -> Path:
+        """Write the time series as CSV: provenance in leading '#' lines, then a '#' line with each column's unit
+        and a header of names as in netCDF (:meth:`csv_columns`; ``units`` "si" or "friendly")."""
+        cols, unit_of = self.csv_columns(units)
+        return write_text(path, csv_text(cols, unit_of, self.csv_comments() + [f"units: {units}"]))
 
     @classmethod
     def from_xarray(cls, ds) -> Trajectory:

@@ -20,7 +20,7 @@ import numpy as np
 from ._io import csv_text, write_text
 from .bonds import MAX_BOND_FORCE_N, Bond, bond_from_dict, bond_to_dict
 from .engine import simulate
-from .result import SERIES, Trajectory, data_checksum, read_netcdf, write_netcdf
+from .result import Trajectory, data_checksum, read_netcdf, write_netcdf
 from .scenario import Scenario
 from .scenario_file import ScenarioFile
 from .validation import ParameterError
@@ -71,6 +71,7 @@ def provenance_notes(scenario: Scenario, bond: Bond | None) -> list[str]:
         what = ("an unconfirmed literature value" if bond.provenance == "recalled"
                 else "a placeholder made to exercise the code, not data")
         notes.append(f"bond {bond.name} [{bond.provenance}]: {what}")
+    notes += scenario.notes  # e.g. a flow chamber beyond the laminar range
     teth_tags = getattr(scenario.tether, "provenance", {}) or {}
     for k, v in teth_tags.items():
         if v in ("recalled", "synthetic"):
@@ -171,11 +172,13 @@ class Run:
         """Write netCDF atomically (a failure leaves no file)."""
         return write_netcdf(self.to_xarray(), path)
 
-    def to_csv(self, path) -> Path:
-        """The time series (and survival) as CSV with a ``name [unit]`` header; provenance in ``#`` lines."""
+    def to_csv(self, path, *, units: str = "si") -> Path:
+        """The time series (and survival) as CSV: provenance in ``#`` lines, a ``#`` line of units, and a header of
+        names as in netCDF (``time``, ``tension``, ...); ``units`` "si" (as in netCDF) or "friendly" (ms, µm,
+        µm/s, pN; see :meth:`Trajectory.csv_columns`)."""
         traj = self.trajectory
         sp = self.spec
-        units = {n: SERIES.get(n, ("", ""))[0] for n in traj.data}
+        cols, unit_of = traj.csv_columns(units)
         head = [f"tetherflow {traj.version}; preset {traj.scenario.preset}; variant {sp.variant}; "
                 f"stop {traj.stop_reason}; status {traj.status}"]
         if sp.source:
@@ -184,7 +187,7 @@ class Run:
             head.append(f"bond: {self.bond.name} ({self.bond.kind}) [{self.bond.provenance}]; survival at the end "
                         f"{self.survival_at_end:.6g}; force on the bond = tension clipped at 0")
         head += [f"note: {n}" for n in self.provenance_notes()]
-        return write_text(path, csv_text(traj.data, units, head + traj.csv_comments()[1:]))
+        return write_text(path, csv_text(cols, unit_of, head + traj.csv_comments()[1:] + [f"units: {units}"]))
 
     def summary(self) -> dict:
         """A JSON-ready summary (what ``tetherflow run --json`` and ``tetherflow info --json`` print)."""
@@ -223,8 +226,14 @@ class Run:
                 "flow": {"shear_rate_1_s": fl.shear_rate_1_s, "times_s": fl.times_s, "rates_1_s": fl.rates_1_s},
                 "forces": dataclasses.asdict(sc.forces),
                 "numerics": dataclasses.asdict(sc.numerics),
+                "stop_height_m": sc.stop_height_m,
             },
         }
+        used = sc.used_dict()
+        if "channel" in used["flow"]:  # a flow chamber: the flow rate, the channel, the derived S and Re
+            out["parameters"]["flow"].update(flow_rate_m3_s=used["flow"]["flow_rate_m3_s"],
+                                             channel=used["flow"]["channel"])
+        out["parameters"]["tether"] = used["tether"]
         if self.bond is not None:
             out["bond"] = {"preset": sp.bond_preset, "changes": list(sp.bond_changes), **bond_to_dict(self.bond)}
         return out

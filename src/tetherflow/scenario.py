@@ -4,18 +4,26 @@ A :class:`Scenario` composes a :class:`Fluid`, a :class:`Cell`, a :class:`Flow`,
 :mod:`tetherflow.tethers`), a :class:`ForceModel` (which forces are on and which formula each uses) and
 :class:`Numerics`. Every constructor validates its input and raises :class:`~tetherflow.validation.ParameterError`
 naming the parameter, its value and the valid range.
+
+Units follow the one rule of :mod:`tetherflow.units`: a field named with its SI unit (``radius_m``) takes a bare
+number in that unit, a string with units or a pint quantity (``Cell(radius_m="1.5 um")``); the keyword without the
+unit (``Cell(radius="1.5 um")``, the scenario file's key) takes a quantity only, and a bare number there is refused.
+The fields always hold SI floats, which the engine reads.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from . import _codes as K
 from . import constants as C
+from .channel import Channel, channel_from_dict, channel_reynolds, check_fits
 from .tethers import Stiff, Tether, tether_from_dict
+from .units import as_si, friendly_keywords
 from .validation import ParameterError, check_choice, check_int, check_real
 
 #: Force-model switches that a variant can turn off (physics.md §3.5).
@@ -68,6 +76,8 @@ def model_code(option: str, choice: str) -> int:
     return MODEL_CHOICES[option][choice][0]
 
 
+@friendly_keywords({"density": ("density_kg_m3", "density"), "viscosity": ("viscosity_pa_s", "viscosity")},
+                   "fluid.")
 @dataclass(frozen=True)
 class Fluid:
     """The fluid: density (kg/m^3) and dynamic viscosity (Pa s). Defaults: water at ~20 C (physics.md §3.5)."""
@@ -77,17 +87,20 @@ class Fluid:
 
     def __post_init__(self):
         lo, hi = C.DENSITY_RANGE_KG_M3
-        object.__setattr__(self, "density_kg_m3", check_real("fluid.density_kg_m3", self.density_kg_m3, ge=lo,
-                                                             le=hi, unit="kg/m^3"))
+        rho = as_si("fluid.density_kg_m3", self.density_kg_m3, "density")
+        object.__setattr__(self, "density_kg_m3", check_real("fluid.density_kg_m3", rho, ge=lo, le=hi,
+                                                             unit="kg/m^3"))
         lo, hi = C.VISCOSITY_RANGE_PA_S
-        object.__setattr__(self, "viscosity_pa_s", check_real("fluid.viscosity_pa_s", self.viscosity_pa_s, ge=lo,
-                                                              le=hi, unit="Pa s"))
+        eta = as_si("fluid.viscosity_pa_s", self.viscosity_pa_s, "viscosity")
+        object.__setattr__(self, "viscosity_pa_s", check_real("fluid.viscosity_pa_s", eta, ge=lo, le=hi,
+                                                              unit="Pa s"))
 
     @property
     def kinematic_viscosity_m2_s(self) -> float:
         return self.viscosity_pa_s / self.density_kg_m3
 
 
+@friendly_keywords({"radius": ("radius_m", "length"), "density": ("density_kg_m3", "density")}, "cell.")
 @dataclass(frozen=True)
 class Cell:
     """The cell, a rigid sphere: radius (m) and density (kg/m^3, default 1070 [inferred], physics.md §3.5)."""
@@ -97,12 +110,15 @@ class Cell:
 
     def __post_init__(self):
         lo, hi = C.RADIUS_RANGE_M
-        object.__setattr__(self, "radius_m", check_real("cell.radius_m", self.radius_m, ge=lo, le=hi, unit="m"))
+        r = as_si("cell.radius_m", self.radius_m, "length")
+        object.__setattr__(self, "radius_m", check_real("cell.radius_m", r, ge=lo, le=hi, unit="m"))
         lo, hi = C.DENSITY_RANGE_KG_M3
-        object.__setattr__(self, "density_kg_m3", check_real("cell.density_kg_m3", self.density_kg_m3, ge=lo,
-                                                             le=hi, unit="kg/m^3"))
+        rho = as_si("cell.density_kg_m3", self.density_kg_m3, "density")
+        object.__setattr__(self, "density_kg_m3", check_real("cell.density_kg_m3", rho, ge=lo, le=hi,
+                                                             unit="kg/m^3"))
 
 
+@friendly_keywords({"shear_rate": ("shear_rate_1_s", "rate")}, "flow.")
 @dataclass(frozen=True)
 class Flow:
     """Linear shear flow v_f = S(t) y x-hat (paper; physics.md §1); shear rate in 1/s.
@@ -110,7 +126,9 @@ class Flow:
     ``shear_rate_1_s`` is the constant rate, or the reference rate that sets the time step when a time-dependent
     profile is given as a table ``times_s`` / ``rates_1_s`` (piecewise linear, constant beyond its ends; see
     :mod:`tetherflow.flows` for step and burst profiles). Bursts of shear that sweep into the viscous sublayer
-    are the paper's motivation for S(t) (Discussion).
+    are the paper's motivation for S(t) (Discussion). The table's entries may be strings with units too.
+
+    A flow chamber's pump rate and channel give S through :meth:`from_flow_rate` (a :class:`ChamberFlow`).
     """
 
     shear_rate_1_s: float
@@ -119,16 +137,17 @@ class Flow:
 
     def __post_init__(self):
         object.__setattr__(
-            self, "shear_rate_1_s", check_real("flow.shear_rate_1_s", self.shear_rate_1_s, gt=0,
-                                                     le=C.SHEAR_RATE_MAX_1_S, unit="1/s")
+            self, "shear_rate_1_s", check_real("flow.shear_rate_1_s", as_si("flow.shear_rate_1_s",
+                                                                            self.shear_rate_1_s, "rate"),
+                                               gt=0, le=C.SHEAR_RATE_MAX_1_S, unit="1/s")
         )
         if (self.times_s is None) != (self.rates_1_s is None):
             raise ParameterError("flow.times_s and flow.rates_1_s must be given together (a table of S(t))")
         if self.times_s is not None:
-            ts = tuple(check_real(f"flow.times_s[{i}]", v, ge=0, le=C.TIME_MAX_S, unit="s")
-                       for i, v in enumerate(self.times_s))
-            ss = tuple(check_real(f"flow.rates_1_s[{i}]", v, ge=0, le=C.SHEAR_RATE_MAX_1_S, unit="1/s")
-                       for i, v in enumerate(self.rates_1_s))
+            ts = tuple(check_real(f"flow.times_s[{i}]", as_si(f"flow.times_s[{i}]", v, "time"), ge=0,
+                                  le=C.TIME_MAX_S, unit="s") for i, v in enumerate(self.times_s))
+            ss = tuple(check_real(f"flow.rates_1_s[{i}]", as_si(f"flow.rates_1_s[{i}]", v, "rate"), ge=0,
+                                  le=C.SHEAR_RATE_MAX_1_S, unit="1/s") for i, v in enumerate(self.rates_1_s))
             if len(ts) != len(ss) or len(ts) == 0:
                 raise ParameterError(
                     f"flow.times_s has {len(ts)} entries and flow.rates_1_s {len(ss)}: must be equal and >= 1"
@@ -153,6 +172,50 @@ class Flow:
     @property
     def max_rate_1_s(self) -> float:
         return self.shear_rate_1_s if self.is_constant else max(max(self.rates_1_s), self.shear_rate_1_s)
+
+    @staticmethod
+    def from_flow_rate(flow_rate, channel: Channel) -> ChamberFlow:
+        """The constant shear flow at the wall of a flow chamber: pump rate Q and channel -> S (a
+        :class:`ChamberFlow`).
+
+        ``flow_rate``: a quantity (``"10 uL/min"``, a pint quantity) or a bare number in m^3/s; ``channel``: a
+        :class:`~tetherflow.channel.ParallelPlate` (6 Q/(w h^2) with the finite-width correction) or a
+        :class:`~tetherflow.channel.Capillary` (4 Q/(pi R^3)); see :mod:`tetherflow.channel` for the sources.
+        """
+        q = _flow_rate(flow_rate)
+        if not isinstance(channel, Channel):
+            raise ParameterError(f"flow.channel = {channel!r} is not a channel (ParallelPlate, Capillary)")
+        return ChamberFlow(shear_rate_1_s=channel.wall_shear_rate_1_s(q), flow_rate_m3_s=q, channel=channel)
+
+
+def _flow_rate(value) -> float:
+    return check_real("flow.flow_rate_m3_s", as_si("flow.flow_rate_m3_s", value, "flow_rate"), gt=0,
+                      le=C.FLOW_RATE_MAX_M3_S, unit="m^3/s")
+
+
+@dataclass(frozen=True)
+class ChamberFlow(Flow):
+    """A constant shear flow whose wall shear rate comes from a flow chamber: the pump's volumetric rate
+    ``flow_rate_m3_s`` (m^3/s) through ``channel`` (:mod:`tetherflow.channel`). Build it with
+    :meth:`Flow.from_flow_rate`; ``shear_rate_1_s`` must be the channel's wall shear rate at that flow rate.
+    The scenario checks that the cell and tether fit well inside the channel and warns when the channel's
+    Reynolds number leaves the laminar range (:mod:`tetherflow.channel`)."""
+
+    flow_rate_m3_s: float = 0.0
+    channel: Channel | None = None
+
+    def __post_init__(self):
+        super().__post_init__()
+        object.__setattr__(self, "flow_rate_m3_s", _flow_rate(self.flow_rate_m3_s))
+        if not isinstance(self.channel, Channel):
+            raise ParameterError(f"flow.channel = {self.channel!r} is not a channel (ParallelPlate, Capillary)")
+        if self.times_s is not None:
+            raise ParameterError("flow.flow_rate gives a constant shear rate: it cannot go with a table of S(t)")
+        s = self.channel.wall_shear_rate_1_s(self.flow_rate_m3_s)
+        if not abs(self.shear_rate_1_s - s) <= 1e-9 * s:
+            raise ParameterError(f"flow.shear_rate_1_s = {self.shear_rate_1_s:g} 1/s disagrees with the wall shear "
+                                 f"rate {s:g} 1/s of flow.flow_rate in this channel: give one of them "
+                                 "(Flow.from_flow_rate derives it)")
 
 
 @dataclass(frozen=True)
@@ -208,6 +271,9 @@ class Numerics:
     rate of the flow), or the time the cell takes to settle through its tether's rest distance when that is
     shorter (near-zero shear: the cell then falls to the wall under its weight). 400 converges Table 1.
     dt_s: an explicit uniform step (s) instead.
+    stop_height_radii: the run stops when the centre comes down to this height, in sphere radii (default 1.2 r as
+    in the paper, physics.md §1; valid :data:`~tetherflow.constants.STOP_HEIGHT_RANGE_RADII`); stop_height_m: the
+    same as a length (m), which then takes precedence. Either must lie below the start height.
     adaptive: error-controlled steps instead of uniform ones: the local error of position and tension is kept
     below atol + rtol |value| (rtol default :data:`~tetherflow.constants.ADAPTIVE_RTOL`; atol_position_m default
     rtol R0, atol_tension_n default rtol times the drag scale 6 pi eta r R0 S_max); the uniform grid remains for
@@ -241,6 +307,8 @@ class Numerics:
     atol_position_m: float | None = None
     atol_tension_n: float | None = None
     dt_s: float | None = None
+    stop_height_radii: float = C.STOP_HEIGHT_RADII
+    stop_height_m: float | None = None
 
     def __post_init__(self):
         object.__setattr__(
@@ -269,11 +337,16 @@ class Numerics:
             "max_steps_per_shear_time",
             check_int("numerics.max_steps_per_shear_time", self.max_steps_per_shear_time, ge=4, le=10**7),
         )
-        for name, unit in (("max_time_s", "s"), ("dt_s", "s"), ("atol_position_m", "m"), ("atol_tension_n", "N")):
+        for name, unit, kind in (("max_time_s", "s", "time"), ("dt_s", "s", "time"),
+                                 ("atol_position_m", "m", "length"), ("atol_tension_n", "N", "force"),
+                                 ("stop_height_m", "m", "length")):
             if getattr(self, name) is not None:
                 hi = C.TIME_MAX_S if unit == "s" else (1.0 if unit == "m" else C.MAX_TENSION_N)
-                object.__setattr__(self, name, check_real(f"numerics.{name}", getattr(self, name), gt=0, le=hi,
-                                                          unit=unit))
+                v = as_si(f"numerics.{name}", getattr(self, name), kind)
+                object.__setattr__(self, name, check_real(f"numerics.{name}", v, gt=0, le=hi, unit=unit))
+        lo, hi = C.STOP_HEIGHT_RANGE_RADII
+        object.__setattr__(self, "stop_height_radii", check_real("numerics.stop_height_radii",
+                                                                 self.stop_height_radii, ge=lo, le=hi))
         object.__setattr__(self, "max_steps", check_int("numerics.max_steps", self.max_steps, ge=1, le=10**15))
         object.__setattr__(self, "max_l1_steps", check_int("numerics.max_l1_steps", self.max_l1_steps, ge=1,
                                                            le=10**9))
@@ -316,12 +389,50 @@ class Scenario:
                                                             le=C.GRAVITY_MAX_M_S2, unit="m/s^2"))
         r = self.cell.radius_m
         r0 = self.start_distance_m
-        stop = C.STOP_HEIGHT_RADII * r
+        num = self.numerics
+        stop = self.stop_height_m
+        if num.stop_height_m is not None:
+            lo = C.STOP_HEIGHT_RANGE_RADII[0]
+            if not stop >= lo * r:
+                raise ParameterError(
+                    f"numerics.stop_height_m = {stop:g} m is out of range: must be >= {lo:g} r = {lo * r:g} m "
+                    f"(above contact; cell.radius_m = {r:g} m)")
+            shown = f"numerics.stop_height_m = {stop:g} m"
+        else:
+            shown = f"{num.stop_height_radii:g} r = {stop:g} m"
         if not r0 > stop:
             raise ParameterError(
                 f"tether.length_m = {self.tether.length_m:g} m puts the start height {r0:g} m inside the stop "
-                f"height {C.STOP_HEIGHT_RADII:g} r = {stop:g} m: must give a start height > {stop:g} m"
+                f"height {shown}: must give a start height > {stop:g} m"
             )
+        if isinstance(self.flow, ChamberFlow):
+            check_fits(self.flow.channel, r0 + r, "the cell's top above the wall (tether.length_m + "
+                       f"{'2 ' if self.tether.length_to == 'surface' else ''}cell.radius_m)")
+            re = self.channel_reynolds
+            if re > C.CHANNEL_REYNOLDS_LAMINAR:
+                warnings.warn(channel_note(re), stacklevel=3)
+
+    @property
+    def stop_height_m(self) -> float:
+        """Height of the centre (m) at which the run stops: ``numerics.stop_height_m``, else
+        ``numerics.stop_height_radii`` r (default 1.2 r, physics.md §1)."""
+        num = self.numerics
+        return num.stop_height_m if num.stop_height_m is not None else num.stop_height_radii * self.cell.radius_m
+
+    @property
+    def channel_reynolds(self) -> float | None:
+        """The flow chamber's Reynolds number rho U D_h / eta (:func:`tetherflow.channel.channel_reynolds`), or
+        None when the flow is not given by a flow rate."""
+        if not isinstance(self.flow, ChamberFlow):
+            return None
+        return channel_reynolds(self.flow.channel, self.flow.flow_rate_m3_s, self.fluid.density_kg_m3,
+                                self.fluid.viscosity_pa_s)
+
+    @property
+    def notes(self) -> list[str]:
+        """Warnings about the inputs that do not stop a run (today: a flow chamber beyond the laminar range)."""
+        re = self.channel_reynolds
+        return [channel_note(re)] if re is not None and re > C.CHANNEL_REYNOLDS_LAMINAR else []
 
     @property
     def start_distance_m(self) -> float:
@@ -337,24 +448,46 @@ class Scenario:
 
     def to_dict(self) -> dict:
         """Nested plain-Python description of every parameter (SI), for provenance and round-trips."""
+        flow = {f.name: getattr(self.flow, f.name) for f in dataclasses.fields(self.flow)}
+        if isinstance(self.flow, ChamberFlow):
+            flow["channel"] = self.flow.channel.to_dict()
         d = {
             "preset": self.preset,
             "gravity_m_s2": self.gravity_m_s2,
             "fluid": dataclasses.asdict(self.fluid),
             "cell": dataclasses.asdict(self.cell),
-            "flow": dataclasses.asdict(self.flow),
+            "flow": flow,
             "tether": self.tether.to_dict(),
             "forces": dataclasses.asdict(self.forces),
             "numerics": dataclasses.asdict(self.numerics),
         }
         return d
 
+    def used_dict(self) -> dict:
+        """:meth:`to_dict` with the values the run uses where a parameter is left to a default rule (a pilus'
+        u_max, the stop height) and the derived quantities of a flow chamber (its wall shear rate and Reynolds
+        number): what outputs record for people (``param.*`` attributes)."""
+        d = self.to_dict()
+        if "max_extension_m" in d["tether"] and d["tether"]["max_extension_m"] is None:
+            d["tether"]["max_extension_m"] = self.tether.u_max_m
+        d["numerics"]["stop_height_m"] = self.stop_height_m
+        if isinstance(self.flow, ChamberFlow):
+            d["flow"]["channel"]["wall_shear_rate_1_s"] = self.flow.shear_rate_1_s
+            d["flow"]["channel"]["reynolds"] = self.channel_reynolds
+        return d
+
     @classmethod
     def from_dict(cls, d: dict) -> Scenario:
         """Inverse of :meth:`to_dict`."""
+        fd = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d["flow"].items()}
+        if "channel" in fd:
+            fd["channel"] = channel_from_dict(fd["channel"])
+            flow = ChamberFlow(**fd)
+        else:
+            flow = Flow(**fd)
         return cls(
             cell=Cell(**d["cell"]),
-            flow=Flow(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in d["flow"].items()}),
+            flow=flow,
             tether=tether_from_dict(d["tether"]),
             fluid=Fluid(**d.get("fluid", {})),
             forces=ForceModel(**d.get("forces", {})),
@@ -362,6 +495,13 @@ class Scenario:
             preset=d.get("preset", "custom"),
             gravity_m_s2=d.get("gravity_m_s2", C.GRAVITY_M_S2),
         )
+
+
+def channel_note(reynolds: float) -> str:
+    """The warning about a flow chamber beyond the laminar range."""
+    return (f"flow chamber: channel Reynolds number {reynolds:.4g} > {C.CHANNEL_REYNOLDS_LAMINAR:g}, beyond the "
+            "laminar range: the Poiseuille profile, and so the wall shear rate derived from the flow rate, may not "
+            "hold")
 
 
 def flatten(d: dict, prefix: str = "") -> dict:

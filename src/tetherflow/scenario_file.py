@@ -39,14 +39,18 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import constants as C
 from . import flows
 from ._io import read_input, write_text
 from .bonds import (
     BOND_CLASSES,
+    BOND_COMMON_KEYS,
+    BOND_KEYS,
     BOND_PRESETS,
     Bond,
     thermal_energy_j,
 )
+from .channel import Capillary, ParallelPlate
 from .engine import check_cost
 from .presets import DEFAULT_PRESET, FORCE_PRESETS
 from .scenario import (
@@ -74,6 +78,7 @@ from .units import MAX_QUANTITY_CHARS  # noqa: E402,F401  (re-exported: the limi
 #: Flow profiles of the [flow] table and their keys (besides ``profile``).
 FLOW_PROFILES = {
     "constant": ("shear_rate",),
+    "chamber": ("flow_rate", "channel"),
     "step": ("before", "after", "at", "rise"),
     "burst": ("base", "peak", "start", "duration", "rise"),
     "table": ("times", "rates", "shear_rate"),
@@ -85,20 +90,8 @@ TETHER_KEYS = {kind: {k.toml: (k.field, k.kind) for k in cls.KEYS} for kind, cls
 
 _BOND_CLASSES = BOND_CLASSES
 
-#: [bond] parameter keys per bond kind: TOML key -> (dataclass field, quantity kind; "vector:"/"matrix:" prefixes
-#: for lists of quantities, "sign" for +-1 numbers, "initial" for a Markov start distribution).
-BOND_KEYS = {
-    "bell": {"k0": ("k0_1_s", "rate"), "x_b": ("x_b_m", "length")},
-    "catch_slip": {"k_c": ("k_c_1_s", "rate"), "x_c": ("x_c_m", "length"), "k_s": ("k_s_1_s", "rate"),
-                   "x_s": ("x_s_m", "length")},
-    "dembo": {"k0": ("k0_1_s", "rate"), "sigma": ("sigma_n_per_m", "stiffness"),
-              "sigma_ts": ("sigma_ts_n_per_m", "stiffness")},
-    "markov": {"unbind_k0": ("unbind_k0_1_s", "vector:rate"), "unbind_x": ("unbind_x_m", "vector:length"),
-               "switch_k0": ("switch_k0_1_s", "matrix:rate"), "switch_x": ("switch_x_m", "matrix:length"),
-               "unbind_sign": ("unbind_sign", "vector:sign"), "switch_sign": ("switch_sign", "matrix:sign"),
-               "initial": ("initial", "initial")},
-}
-BOND_COMMON_KEYS = {"kbt": ("kbt_j", "energy"), "temperature": ("kbt_j", "temperature")}
+#: [bond] parameter keys per bond kind (tetherflow.bonds.BOND_KEYS, also the constructors' keyword aliases) and
+#: the keys every kind takes (tetherflow.bonds.BOND_COMMON_KEYS).
 
 _TOP_KEYS = ("preset", "variant", "description", "gravity")
 _TABLES = ("fluid", "cell", "flow", "tether", "bond", "forces", "numerics")
@@ -107,7 +100,7 @@ _FORCE_MODELS = {k: tuple(MODEL_CHOICES[k]) for k in ("parallel_model", "normal_
                                                       "basset_wall")}
 _NUMERICS_KEYS = ("steps_per_shear_time", "max_shear_times", "max_time", "history", "history_tol", "rtol",
                   "max_steps_per_shear_time", "extrapolate", "max_steps", "max_l1_steps", "scheme", "adaptive",
-                  "atol_position", "atol_tension", "dt")
+                  "atol_position", "atol_tension", "dt", "stop_height")
 
 # ---------------------------------------------------------------------------------------------------------------
 # one-line messages
@@ -316,6 +309,8 @@ def _flow(t: dict) -> Flow:
         profile = _choice("flow.profile", t["profile"], tuple(FLOW_PROFILES))
     elif "times" in t or "rates" in t:
         profile = "table"
+    elif "flow_rate" in t or "channel" in t:
+        profile = "chamber"
     else:
         profile = "constant"
     _check_keys(t, ("profile",) + FLOW_PROFILES[profile], "flow.", f"in [flow] with profile = {profile!r}")
@@ -337,6 +332,8 @@ def _flow(t: dict) -> Flow:
     if profile == "constant":
         return names.call(Flow, shear_rate_1_s=quantity("flow.shear_rate",
                                                         _required(t, "shear_rate", "flow.", '"2300 1/s"'), "rate"))
+    if profile == "chamber":
+        return _chamber(t)
     if profile == "step":
         before, after = rate("before"), rate("after")
         if max(before, after) <= 0:
@@ -358,6 +355,33 @@ def _flow(t: dict) -> Flow:
         raise ParameterError(f"flow.rates = {_show(t['rates'])} is out of range: the largest must be > 0 1/s")
     ref = quantity("flow.shear_rate", t["shear_rate"], "rate") if "shear_rate" in t else max(rates)
     return names.call(Flow, shear_rate_1_s=ref, times_s=times, rates_1_s=rates)
+
+
+#: [flow.channel] keys per channel shape (tetherflow.channel).
+CHANNEL_KEYS = {"parallel_plate": ("height", "width"), "capillary": ("radius",)}
+
+
+def _chamber(t: dict) -> Flow:
+    """``[flow] flow_rate = "10 uL/min"`` with ``[flow.channel]``: the wall shear rate of a flow chamber."""
+    q_raw = _required(t, "flow_rate", "flow.", '"10 uL/min"')
+    if "channel" not in t:
+        raise ParameterError("flow.channel is missing: a flow_rate needs the channel, e.g. [flow.channel] with "
+                             'height = "100 um" and width = "2 mm" (parallel plate) or radius = "50 um" (capillary)')
+    ch = _table(t, "channel", "flow.")
+    if "shape" in ch:
+        shape = _choice("flow.channel.shape", ch["shape"], tuple(CHANNEL_KEYS))
+    else:
+        shape = "capillary" if "radius" in ch else "parallel_plate"
+    _check_keys(ch, ("shape",) + CHANNEL_KEYS[shape], "flow.channel.", f"in [flow.channel] for shape = {shape!r}")
+    names = _Names()
+    kw = {}
+    for k in CHANNEL_KEYS[shape]:
+        raw = _required(ch, k, "flow.channel.", '"100 um"')
+        kw[f"{k}_m"] = quantity(f"flow.channel.{k}", raw, "length")
+        names.add(f"flow.channel.{k}_m", f"flow.channel.{k}", raw)
+    names.add("flow.flow_rate_m3_s", "flow.flow_rate", q_raw)
+    channel = names.call(ParallelPlate if shape == "parallel_plate" else Capillary, **kw)
+    return names.call(Flow.from_flow_rate, quantity("flow.flow_rate", q_raw, "flow_rate"), channel)
 
 
 def _tether(t: dict):
@@ -528,6 +552,14 @@ def _numerics(t: dict, flow: Flow) -> Numerics:
         if k in t:
             kw[fld] = quantity(f"numerics.{k}", t[k], qkind)
             names.add(f"numerics.{fld}", f"numerics.{k}", t[k])
+    if "stop_height" in t:  # a multiple of r (a bare number), or a length ("1.3 um")
+        v = t["stop_height"]
+        if isinstance(v, str):
+            kw["stop_height_m"] = quantity("numerics.stop_height", v, "length")
+            names.add("numerics.stop_height_m", "numerics.stop_height", v)
+        else:
+            lo, hi = C.STOP_HEIGHT_RANGE_RADII
+            kw["stop_height_radii"] = _number("numerics.stop_height (in cell radii)", v, ge=lo, le=hi)
     return names.call(Numerics, **kw)
 
 
@@ -652,6 +684,7 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
     names = _Names()
     names.names.update(tether_names.names)
     names.names.update(cell_names.names)
+    names.add("numerics.stop_height_m", "numerics.stop_height")
     if "gravity" in d:
         kw["gravity_m_s2"] = quantity("gravity", d["gravity"], "acceleration")
     try:

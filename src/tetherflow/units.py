@@ -1,10 +1,20 @@
-"""Quantities with units at the edges: ``"1.5 um"`` -> 1.5e-6 (SI), parsed with pint once, at input."""
+"""Quantities with units at the edges: ``"1.5 um"`` -> 1.5e-6 (SI), parsed with pint once, at input.
+
+The one unit rule (scenario files and the Python API alike): a parameter whose name carries its SI unit
+(``radius_m``, ``k0_1_s``) takes a bare number in that unit, a string with units or a pint quantity; a parameter
+whose name carries no unit (``radius``, ``shear_rate``, the keys of a scenario file) takes a string with units or
+a pint quantity only, and a bare number there is refused naming both spellings (:func:`quantity_arg`), so a radius
+of ``1.5`` is never read as 1.5 m. Temperatures take kelvin and degrees Celsius (``"310 K"``, ``"37 degC"``,
+``"37 °C"``).
+"""
 
 from __future__ import annotations
 
 import functools
 import math
 import re
+
+import numpy as np
 
 from .validation import ParameterError
 
@@ -21,8 +31,37 @@ SI_UNITS = {
     "acceleration": "m/s^2",
     "temperature": "K",
     "velocity": "m/s",
+    "flow_rate": "m^3/s",
     "dimensionless": "",
 }
+
+#: Friendly units of outputs (CSV with ``units="friendly"``): SI unit -> (friendly unit, factor from SI).
+FRIENDLY_UNITS = {
+    "s": ("ms", 1e3),
+    "m": ("µm", 1e6),
+    "m/s": ("µm/s", 1e6),
+    "N": ("pN", 1e12),
+}
+
+#: Unit systems of outputs: "si" (the netCDF's units) or "friendly" (:data:`FRIENDLY_UNITS`).
+OUTPUT_UNITS = ("si", "friendly")
+
+
+def output_columns(series: dict, si_units: dict, system: str = "si") -> tuple[dict, dict]:
+    """Columns named as in netCDF (``t`` -> ``time``) in the unit system ``system`` (:data:`OUTPUT_UNITS`):
+    (name -> values, name -> unit). ``si_units`` maps each series to its SI unit."""
+    if system not in OUTPUT_UNITS:
+        raise ParameterError(f"units = {system!r} is not one of: {', '.join(OUTPUT_UNITS)}")
+    cols, units = {}, {}
+    for name, values in series.items():
+        out = "time" if name == "t" else name
+        unit = si_units.get(name, "")
+        if system == "friendly" and unit in FRIENDLY_UNITS:
+            unit, factor = FRIENDLY_UNITS[unit]
+            values = np.asarray(values, dtype=float) * factor
+        cols[out], units[out] = values, unit
+    return cols, units
+
 
 #: Longest string accepted as a quantity.
 MAX_QUANTITY_CHARS = 100
@@ -71,7 +110,27 @@ def screen_quantity(name: str, s: str, kind: str) -> None:
 def registry():
     import pint  # (imported here: pint takes ~0.3 s and most runs parse no unit string)
 
-    return pint.UnitRegistry()
+    # offsets convert to kelvin, so "37 degC" is 310.15 K (pint refuses "37 degC" otherwise)
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+
+
+def is_quantity(value) -> bool:
+    """Whether ``value`` is a pint quantity (of any registry), without importing pint."""
+    return hasattr(value, "magnitude") and hasattr(value, "units") and hasattr(value, "to")
+
+
+def _from_pint(name: str, value, kind: str):
+    """A pint quantity (of any registry) as a quantity of ours; a non-scalar one is refused."""
+    ex = example_unit(kind)
+    try:
+        mag = float(value.magnitude)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"{name} = {show(value)} is not a single quantity: give one value, e.g. '1.5 {ex}'") \
+            from None
+    try:
+        return registry().Quantity(mag, str(value.units))
+    except Exception:
+        raise ParameterError(f"{name} = {show(value)} has a unit pint does not know (e.g. '1.5 {ex}')") from None
 
 
 def to_si(name: str, value, kind: str) -> float:
@@ -86,14 +145,16 @@ def to_si(name: str, value, kind: str) -> float:
         raise ParameterError(f"{name} = {value!r} is not a quantity: give a number or e.g. '1.5 {ex}'")
     if isinstance(value, int | float):
         return float(value)
-    if not isinstance(value, str):
+    if is_quantity(value):
+        q = _from_pint(name, value, kind)
+    elif not isinstance(value, str):
         raise ParameterError(f"{name} = {value!r} is not a quantity: give a number or e.g. '1.5 {ex}'")
-    screen_quantity(name, value, kind)
-    ureg = registry()
-    try:
-        q = ureg.Quantity(value.strip())
-    except Exception:
-        raise ParameterError(f"{name} = {value!r} does not parse as a quantity (e.g. '1.5 {ex}')") from None
+    else:
+        screen_quantity(name, value, kind)
+        try:
+            q = registry().Quantity(value.strip())
+        except Exception:
+            raise ParameterError(f"{name} = {value!r} does not parse as a quantity (e.g. '1.5 {ex}')") from None
     target = SI_UNITS[kind]
     try:
         if target == "":
@@ -113,6 +174,91 @@ def to_si(name: str, value, kind: str) -> float:
     return v
 
 
+def as_si(name: str, value, kind: str):
+    """For a parameter whose name carries its SI unit: a string with units or a pint quantity -> SI float;
+    anything else is returned as it is (a bare number is already SI; the caller's range check refuses the rest).
+
+    Cheap for numbers (one ``isinstance``), so constructors call it on every field.
+    """
+    if isinstance(value, str) or is_quantity(value):
+        return to_si(name, value, kind)
+    return value
+
+
+def quantity_arg(name: str, value, kind: str, si_name: str | None = None) -> float:
+    """For a parameter whose name carries no unit (``radius``): a string with units or a pint quantity -> SI float.
+
+    A bare number is refused (except 0, which has no unit, as in scenario files) with one line naming both
+    spellings: the quantity (``radius='1.5 um'``) and the SI keyword (``radius_m=1.5``); ``si_name`` is that
+    keyword (left out of the message when None). ``name`` may carry a dotted prefix (``cell.radius``); the
+    spellings suggested are the bare keywords.
+    """
+    if isinstance(value, str) or is_quantity(value):
+        return to_si(name, value, kind)
+    key = name.rsplit(".", 1)[-1]
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        if value == 0:
+            return 0.0
+        ex = example_unit(kind)
+        try:
+            shown = f"{value:g}"
+        except (OverflowError, ValueError):
+            shown = "1.5"
+        alt = f", or {si_name}={shown} if it is already in {SI_UNITS[kind] or 'SI'}" if si_name else ""
+        raise ParameterError(f"{name} = {value!r} has no unit: give a quantity such as {key}='{shown} {ex}'{alt}")
+    raise ParameterError(f"{name} = {show(value)} is not a quantity: give e.g. {key}='1.5 {example_unit(kind)}'")
+
+
+def nested(name: str, value, kind: str, convert=None):
+    """Convert every entry of a list (or list of lists) of quantities with ``convert(name[i], v, kind)`` (default
+    :func:`as_si`); entries of other kinds (signs) and non-lists are returned as they are."""
+    convert = convert or as_si
+    if kind not in SI_UNITS or not isinstance(value, list | tuple):
+        return value
+    out = []
+    for i, v in enumerate(value):
+        if isinstance(v, list | tuple):
+            out.append(tuple(convert(f"{name}[{i}][{j}]", x, kind) for j, x in enumerate(v)))
+        else:
+            out.append(convert(f"{name}[{i}]", v, kind))
+    return tuple(out)
+
+
+def friendly_keywords(aliases: dict, prefix: str = ""):
+    """Class decorator: keyword aliases without the unit in their name (``Cell(radius="1.5 um")``) for the fields
+    that carry it (``radius_m``), with the one unit rule of :func:`quantity_arg` (a bare number is refused).
+
+    ``aliases``: friendly name -> (field, quantity kind) or (field, kind, convert), ``convert`` mapping the SI
+    value to the field (e.g. a temperature in K to k_B T in J). ``prefix`` names the parameters in messages
+    (``"cell."``). Put it above ``@dataclass``; the dataclass's own fields and positions are unchanged.
+    """
+
+    def deco(cls):
+        init = cls.__init__
+
+        @functools.wraps(init)
+        def __init__(self, *args, **kwargs):
+            for alias, spec in aliases.items():
+                if alias not in kwargs:
+                    continue
+                fld, kind = spec[0], spec[1]
+                if fld in kwargs:
+                    raise ParameterError(f"{prefix}{alias} and {prefix}{fld} are both given: give one of them")
+                v = kwargs.pop(alias)
+                if kind.startswith(("vector:", "matrix:")):
+                    v = nested(f"{prefix}{alias}", v, kind.split(":")[1], quantity_arg)
+                elif kind in SI_UNITS:
+                    v = quantity_arg(f"{prefix}{alias}", v, kind, f"{fld}")
+                kwargs[fld] = spec[2](v) if len(spec) > 2 else v
+            init(self, *args, **kwargs)
+
+        cls.__init__ = __init__
+        cls.FRIENDLY_KEYWORDS = dict(aliases)
+        return cls
+
+    return deco
+
+
 def example_unit(kind: str) -> str:
     """An example unit for messages (``'um'`` for a length)."""
     return {
@@ -127,5 +273,6 @@ def example_unit(kind: str) -> str:
         "acceleration": "m/s^2",
         "temperature": "K",
         "velocity": "nm/s",
+        "flow_rate": "uL/min",
         "dimensionless": "",
     }[kind]

@@ -28,6 +28,7 @@ from ..scenario_file import (
     write_example,
 )
 from ..tethers import REGISTRY
+from ..units import OUTPUT_UNITS
 from ..validation import check_choice
 from ._app import app
 from ._common import EXIT_INVALID, EXIT_IO, Phases, TimeBar, command, duration, fail, progress_wanted, to_json
@@ -44,7 +45,13 @@ def _case(sc) -> str:
     if teth.kind == "hookean":
         t += f", k = {teth.stiffness_n_per_m * 1e6:g} pN/um"
     fl = sc.flow
-    if fl.is_constant:
+    if getattr(fl, "channel", None) is not None:
+        ch = fl.channel
+        size = (f"{ch.height_m * 1e6:g} um x {ch.width_m * 1e3:g} mm parallel plate" if ch.shape == "parallel_plate"
+                else f"capillary of radius {ch.radius_m * 1e6:g} um")
+        s = (f"S = {fl.shear_rate_1_s:.4g} 1/s from Q = {fl.flow_rate_m3_s * 6e10:.4g} uL/min in a {size} "
+             f"(channel Re {sc.channel_reynolds:.3g})")
+    elif fl.is_constant:
         s = f"S = {fl.shear_rate_1_s:g} 1/s"
     else:
         s = (f"S(t) from a {len(fl.times_s)}-point table, {min(fl.rates_1_s):g}-{max(fl.rates_1_s):g} 1/s over "
@@ -63,7 +70,9 @@ def _summary_lines(run: Run) -> list[str]:
         rows.append(("scenario", ": ".join(x for x in (sp.source, sp.description) if x)))
     rows.append(("preset", f"{sc.preset}, variant {sp.variant}"))
     rows.append(("case", _case(sc)))
-    where = "at the wall (1.2 r)" if traj.stop_reason == "wall" else f"({traj.stop_reason})"
+    stop = sc.stop_height_m
+    where = (f"at the wall (centre at {stop / sc.cell.radius_m:.4g} r = {stop * 1e6:.4g} um)"
+             if traj.stop_reason == "wall" else f"({traj.stop_reason})")
     rows.append(("stopped", f"{where} after {duration(traj.end_time)}, {len(traj.t)} samples"))
     if traj.is_valid:
         rows.append(("status", "ok"))
@@ -126,6 +135,8 @@ def run_command(
                                 "in the current folder)."),
     csv: bool = typer.Option(False, "--csv", metavar="",
                              help="Also write the time series as CSV beside the netCDF file."),
+    csv_units: str = typer.Option("si", "--csv-units", help="Units of the CSV columns: si (as in the netCDF "
+                                  "file) or friendly (ms, µm, µm/s, pN)."),
     as_json: bool = typer.Option(False, "--json", metavar="", help="Print a JSON summary instead of text."),
 ):
     """Simulate a scenario file; save the trajectory (and the bond's survival) as netCDF, optionally CSV.
@@ -135,8 +146,9 @@ def run_command(
     variable `survival` and the attribute `survival_at_end`. An invalid result (the run failed numerically or left
     a model's range grossly) is written, reported in one line and exits with code 3.
 
-    Example: tetherflow run case.toml -o case.nc --csv
+    Example: tetherflow run case.toml -o case.nc --csv --csv-units friendly
     """
+    check_choice("--csv-units", csv_units, OUTPUT_UNITS)
     spec = load(scenario)
     out = check_output(Path(output) if output is not None else Path(Path(scenario).stem + ".nc"), ".nc",
                        "--output")
@@ -147,7 +159,7 @@ def run_command(
         run.to_netcdf(out)
         if csv_path is not None:
             try:
-                run.to_csv(csv_path)
+                run.to_csv(csv_path, units=csv_units)
             except BaseException as e:  # keep both files or neither
                 out.unlink(missing_ok=True)
                 if isinstance(e, OSError):

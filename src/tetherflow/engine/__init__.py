@@ -145,7 +145,7 @@ def pack(scenario: Scenario, dt: float, t_max: float):
     p[K.P_R0] = scenario.start_distance_m
     p[K.P_DT] = dt
     p[K.P_TMAX] = t_max
-    p[K.P_STOPY] = C.STOP_HEIGHT_RADII * scenario.cell.radius_m
+    p[K.P_STOPY] = scenario.stop_height_m
     if num.adaptive:
         unit = natural_time_s(scenario)
         rtol = num.rtol if num.rtol is not None else C.ADAPTIVE_RTOL

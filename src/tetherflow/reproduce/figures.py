@@ -220,7 +220,8 @@ def _force_figure(number, preset, numerics, progress, variants):
     warnings = []
     try:
         for letter, s in case["panels"]:
-            sc = scenario(preset, radius=case["radius_m"], length=case["length_m"], shear_rate=s, numerics=numerics)
+            sc = scenario(preset, radius_m=case["radius_m"], length_m=case["length_m"], shear_rate_1_s=s,
+                          numerics=numerics)
             curves = []
             peak_time = None
             for v in variants:
@@ -268,7 +269,7 @@ def _figure4(preset, numerics, progress, variants, shear_rate):
         for letter, bond_name, tether_kind in FIGURE4_PANELS:
             bond, binfo = _bond_info(bond_name)
             teth = _make_tether(tether_kind, SURVIVAL_LENGTH_M)
-            sc = scenario(preset, radius=SURVIVAL_RADIUS_M, length=SURVIVAL_LENGTH_M, shear_rate=shear_rate,
+            sc = scenario(preset, radius_m=SURVIVAL_RADIUS_M, length_m=SURVIVAL_LENGTH_M, shear_rate_1_s=shear_rate,
                           numerics=numerics, tether=teth)
             prov = {"bond": binfo, "tether": _tether_provenance(teth)}
             curves = []
@@ -370,7 +371,7 @@ def _figure5(preset, numerics, progress, n_rates, shear_rates):
 
 def _figure5_sweep(preset, numerics, teth, bond, rates, bar):
     """One Figure 5 panel as a sweep over (model, shear rate), run serially in this process (160 short runs)."""
-    base = scenario(preset, radius=SURVIVAL_RADIUS_M, length=SURVIVAL_LENGTH_M, shear_rate=float(rates[0]),
+    base = scenario(preset, radius_m=SURVIVAL_RADIUS_M, length_m=SURVIVAL_LENGTH_M, shear_rate_1_s=float(rates[0]),
                     numerics=numerics, tether=teth)
     seen = {"done": 0}
 

@@ -54,7 +54,8 @@ def compute_table(number: int, preset: str = DEFAULT_PRESET, *, numerics: Numeri
     rows = []
     warnings = []
     for s in it:
-        sc = scenario(preset, radius=case["radius_m"], length=case["length_m"], shear_rate=s, numerics=numerics)
+        sc = scenario(preset, radius_m=case["radius_m"], length_m=case["length_m"], shear_rate_1_s=s,
+                      numerics=numerics)
         c = contributions(sc)
         rows.append(c.as_row())
         warnings.extend(f"S = {s:g} 1/s, {w}" for w in c.warnings)

@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import constants as C
 from .._codes import N_TETHER_PARAMS
+from ..units import as_si, friendly_keywords
 from ..validation import check_choice, check_real
 
 #: Where the natural length L is measured: anchor to the sphere "surface" (R0 = L + r, the default [inferred],
@@ -43,6 +44,20 @@ COMMON_KEYS = (
 )
 
 
+def _kbt_of(temperature_k: float) -> float:
+    return C.BOLTZMANN_J_K * check_real("tether.temperature", temperature_k, gt=0, unit="K")
+
+
+def tether_keywords(cls):
+    """Class decorator of a tether kind: its scenario-file keys as keyword aliases (``HelixPilus(length="3 um",
+    temperature="37 degC")``), quantities only (:func:`tetherflow.units.friendly_keywords`); a ``temperature``
+    becomes k_B T. Put it above ``@dataclass``."""
+    aliases = {}
+    for k in COMMON_KEYS + cls.KEYS:
+        aliases[k.toml] = (k.field, k.kind, _kbt_of) if k.kind == "temperature" else (k.field, k.kind)
+    return friendly_keywords(aliases, "tether.")(cls)
+
+
 @dataclass(frozen=True)
 class Tether:
     """Base class: a tether of natural length ``length_m`` (m) measured to ``length_to`` (see :data:`LENGTH_TO`)."""
@@ -61,6 +76,11 @@ class Tether:
     EXTENSION: ClassVar[str] = "0"
 
     def __post_init__(self):
+        # the one unit rule (tetherflow.units): every SI-named field also takes a string with units or a pint
+        # quantity; the kinds' own checks then see SI floats
+        for k in COMMON_KEYS + self.KEYS:
+            if k.kind != "temperature":
+                object.__setattr__(self, k.field, as_si(f"tether.{k.field}", getattr(self, k.field), k.kind))
         lo, hi = C.LENGTH_RANGE_M
         object.__setattr__(self, "length_m", check_real("tether.length_m", self.length_m, ge=lo, le=hi, unit="m"))
         check_choice("tether.length_to", self.length_to, LENGTH_TO)

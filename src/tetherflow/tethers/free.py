@@ -9,9 +9,10 @@ from dataclasses import dataclass
 from .._codes import G_A, G_B, KIND_FREE
 from .._jit import jit
 from ._polar import bdf_advance
-from .base import Tether
+from .base import Tether, tether_keywords
 
 
+@tether_keywords
 @dataclass(frozen=True)
 class Free(Tether):
     """No tether: the sphere moves freely from the start height R0 = L + r (or L) above the anchor point."""

@@ -17,7 +17,7 @@ from .._codes import G_A, G_B, G_C, G_D, KIND_HELIX, N_TETHER_PARAMS
 from .._jit import jit
 from ..validation import ParameterError, check_real
 from ._polar import bdf_advance, polar_solve
-from .base import Key, Tether
+from .base import Key, Tether, tether_keywords
 
 #: Layout of the parameter vector: u_max (m), dL (m), dx_AB (m), k_AB0 (1/s), F_ss (N), k_BT (J), k_s (N/m; 0 =
 #: rigid-yielding).
@@ -97,6 +97,7 @@ def solve_tension(c0, c1, t_guess, kab0, fss, dl, dxab, kbt):
     return t, False
 
 
+@tether_keywords
 @dataclass(frozen=True)
 class HelixPilus(Tether):
     """Helix-like type 1 pilus: uncoils under load by the sticky-chain law, then a stiff linker (physics.md §4).

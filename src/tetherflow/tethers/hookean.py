@@ -23,12 +23,13 @@ from .._codes import G_A, G_B, KIND_HOOKEAN, N_TETHER_PARAMS
 from .._jit import jit
 from ..validation import check_real
 from ._polar import bdf_advance, polar_solve
-from .base import Key, Tether
+from .base import Key, Tether, tether_keywords
 
 #: Index of the stiffness (N/m) in the parameter vector.
 TP_K = 0
 
 
+@tether_keywords
 @dataclass(frozen=True)
 class Hookean(Tether):
     """One-sided linear spring: T = k (d - L) for d > L, else 0 (the paper's Eq. S5, reconstructed; physics.md §4).

@@ -12,9 +12,10 @@ from dataclasses import dataclass
 from .._codes import G_A, G_B, G_C, KIND_STIFF
 from .._jit import jit
 from ._polar import bdf_advance
-from .base import Tether
+from .base import Tether, tether_keywords
 
 
+@tether_keywords
 @dataclass(frozen=True)
 class Stiff(Tether):
     """Rigid rod of fixed length: motion on a circle about the anchor (paper; physics.md §4).
