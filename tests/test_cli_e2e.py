@@ -275,7 +275,7 @@ def test_a_failed_write_leaves_no_file(folder, monkeypatch):
     """If the CSV cannot be written, the netCDF written just before is removed too: exit 1, one error line."""
     assert invoke("init").exit_code == 0
 
-    def disk_full(self, path):
+    def disk_full(self, path, **kwargs):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(tf.run.Run, "to_csv", disk_full)

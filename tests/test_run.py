@@ -8,7 +8,9 @@ import pytest
 
 import tetherflow as tf
 from tetherflow import scenario_file as sf
+from tetherflow._io import csv_units
 from tetherflow.run import Run, run_file, survival_along
+from tetherflow.validation import ParameterError
 
 EXAMPLE = sf.example_text()
 
@@ -45,9 +47,39 @@ def test_run_round_trips_through_netcdf_and_csv(tmp_path):
     lines = (tmp_path / "case.csv").read_text().splitlines()
     assert any("[synthetic]" in ln for ln in lines if ln.startswith("#"))
     header = next(ln for ln in lines if not ln.startswith("#"))
-    assert header.startswith("t [s],") and header.endswith("survival [1]")
+    with xr.open_dataset(tmp_path / "case.nc", engine="h5netcdf") as ds:  # the columns are named as in netCDF
+        assert header.split(",") == ["time"] + [n for n in traj.data if n != "t"]
+        assert set(header.split(",")) == set(ds.variables)
+        netcdf_units = {n: ds[n].attrs["units"] for n in ds.variables}
+    assert csv_units("\n".join(lines)) == netcdf_units  # the units line says the netCDF's units
     table = np.loadtxt(tmp_path / "case.csv", delimiter=",", comments="#", skiprows=len(lines) - len(traj.t))
     np.testing.assert_allclose(table[:, -1], run.survival, rtol=1e-9)
+
+
+def test_csv_in_friendly_units(tmp_path):
+    """--csv-units friendly: the same columns in ms, µm, µm/s and pN (1 N = 1e12 pN exactly), unitless ones as
+    they are; the units line says so."""
+    run = run_file(sf.loads(EXAMPLE, source="case.toml"))
+    traj = run.trajectory
+    run.to_csv(tmp_path / "si.csv")
+    run.to_csv(tmp_path / "friendly.csv", units="friendly")
+    text = (tmp_path / "friendly.csv").read_text(encoding="utf-8")
+    units = csv_units(text)
+    assert units["time"] == "ms" and units["x"] == "µm" and units["vx"] == "µm/s" and units["tension"] == "pN"
+    assert units["survival"] == "1" and units["h"] == "1"
+    n = len(traj.t)
+    si = np.loadtxt(tmp_path / "si.csv", delimiter=",", comments="#", skiprows=len(
+        (tmp_path / "si.csv").read_text().splitlines()) - n)
+    fr = np.loadtxt(tmp_path / "friendly.csv", delimiter=",", comments="#", skiprows=len(text.splitlines()) - n,
+                    encoding="utf-8")
+    names = [ln for ln in text.splitlines() if not ln.startswith("#")][0].split(",")
+    factor = {"ms": 1e3, "µm": 1e6, "µm/s": 1e6, "pN": 1e12, "1": 1.0}
+    for j, name in enumerate(names):
+        np.testing.assert_allclose(fr[:, j], si[:, j] * factor[units[name]], rtol=1e-9, atol=0, err_msg=name)
+    np.testing.assert_allclose(fr[:, names.index("tension")], traj.tension * 1e12, rtol=1e-9)
+    with pytest.raises(ParameterError, match="units = 'cgs' is not one of: si, friendly"):
+        run.to_csv(tmp_path / "bad.csv", units="cgs")
+    assert not (tmp_path / "bad.csv").exists()
 
 
 def test_survival_clips_compression_and_repeated_times():

@@ -78,10 +78,10 @@ from .units import MAX_QUANTITY_CHARS  # noqa: E402,F401  (re-exported: the limi
 #: Flow profiles of the [flow] table and their keys (besides ``profile``).
 FLOW_PROFILES = {
     "constant": ("shear_rate",),
-    "chamber": ("flow_rate", "channel"),
     "step": ("before", "after", "at", "rise"),
     "burst": ("base", "peak", "start", "duration", "rise"),
     "table": ("times", "rates", "shear_rate"),
+    "chamber": ("flow_rate", "channel"),
 }
 
 #: [tether] keys: TOML key -> (dataclass field, quantity kind), per tether kind (besides kind, length, length_to),
