@@ -399,7 +399,7 @@ class Scenario:
                     f"(above contact; cell.radius_m = {r:g} m)")
             shown = f"numerics.stop_height_m = {stop:g} m"
         else:
-            shown = f"{num.stop_height_radii:g} r = {stop:g} m"
+            shown = f"numerics.stop_height_radii = {num.stop_height_radii:g} r = {stop:g} m"
         if not r0 > stop:
             raise ParameterError(
                 f"tether.length_m = {self.tether.length_m:g} m puts the start height {r0:g} m inside the stop "

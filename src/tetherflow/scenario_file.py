@@ -685,6 +685,7 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
     names.names.update(tether_names.names)
     names.names.update(cell_names.names)
     names.add("numerics.stop_height_m", "numerics.stop_height")
+    names.add("numerics.stop_height_radii", "numerics.stop_height")
     if "gravity" in d:
         kw["gravity_m_s2"] = quantity("gravity", d["gravity"], "acceleration")
     try:
@@ -739,7 +740,9 @@ _EXAMPLE = """\
 # read; a bare number is only accepted for 0. Keys marked "required" must be given; the other values shown are
 # the defaults. Unknown keys, wrong units and out-of-range values are errors that name the key.
 
-description = "Example: a piliated cell (r = 1.5 um) on a 3 um tether near a wall in shear flow"
+# A free-text label, shown by tetherflow run and info beside the values actually used (which are recorded in
+# the outputs), so it need not repeat them.
+description = "{description}"
 
 # Force-model preset (tetherflow presets): "zakrisson2015" reproduces the paper, "exact" is the best physics.
 preset = "zakrisson2015"
@@ -774,6 +777,14 @@ density = "1070 kg/m^3"
 # ... or a table, piecewise linear and constant beyond its ends.
 {t}times = ["0 ms", "2 ms", "3 ms", "5 ms"]
 {t}rates = ["230 1/s", "2300 1/s", "2300 1/s", "230 1/s"]
+# ... or a flow chamber: the pump's flow rate through the channel gives S (a parallel plate: 6 Q/(w h^2) with the
+# finite-width correction; a capillary: 4 Q/(pi R^3)). The cell and tether must fit in 10 % of the channel's
+# height (diameter); a channel Reynolds number above 2000 is warned about.
+# flow_rate = "10 uL/min"
+# [flow.channel]
+# height = "100 um"              # parallel plate: the gap between the plates, and the width
+# width = "2 mm"
+# radius = "50 um"               # or a capillary: its radius (instead of height and width)
 # The time step is 1/(S steps_per_shear_time) with the largest S of the profile.
 
 [tether]
@@ -816,12 +827,27 @@ added_mass = true
 
 [numerics]
 steps_per_shear_time = 400       # time steps per 1/S
-max_shear_times = 60             # time limit in units of 1/S; or max_time = "30 ms"
+# The time limit: give at most one of these two (default: 60 shear times 1/S).
+# max_shear_times = 60           # in units of 1/S
+# max_time = "30 ms"             # or as a time
+# stop_height = 1.2              # stop when the centre is this many radii above the wall, or a length ("1.5 um")
 history = "exp"                  # Basset history quadrature: exp (fast) or l1 (the O(N^2) reference)
 history_tol = 1e-8
 # rtol = 1e-3                    # refine the step until two runs agree to rtol (else a "convergence" warning)
 # extrapolate = false            # Richardson extrapolation of runs at n and 2n steps per 1/S (second order)
 """
+
+
+_FLOW_WORDS = {"constant": "a constant shear flow", "step": "a step in shear", "burst": "a burst of shear",
+               "table": "a tabulated shear profile S(t)"}
+_TETHER_WORDS = {"stiff": "a cell on a stiff tether", "hookean": "a cell on a Hookean (spring) tether",
+                 "helix": "a cell on a type 1 pilus", "free": "a free sphere (no tether)"}
+
+
+def _example_description(flow: str, tether: str) -> str:
+    """The example's description: what kind of case it is, without numbers that an edit would leave behind."""
+    what = _TETHER_WORDS.get(tether, f"a cell on a {tether} tether")
+    return f"Example: {what} near a wall in {_FLOW_WORDS[flow]}"
 
 
 def example_text(flow: str = "constant", tether: str = "stiff", bond: str | None = "fimh_mannose",
@@ -838,7 +864,8 @@ def example_text(flow: str = "constant", tether: str = "stiff", bond: str | None
         return "" if x else "# "
 
     return _EXAMPLE.format(
-        name=name, c=on(flow == "constant"), s=on(flow == "step"), b=on(flow == "burst"), t=on(flow == "table"),
+        name=name, description=_example_description(flow, tether), c=on(flow == "constant"), s=on(flow == "step"),
+        b=on(flow == "burst"), t=on(flow == "table"),
         kind=tether, h=on(tether == "hookean"), p=on(tether == "helix"), bond=on(bond is not None),
         bond_preset=bond or "fimh_mannose",
     )
