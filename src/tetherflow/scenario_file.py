@@ -371,6 +371,10 @@ def _chamber(t: dict) -> Flow:
     if "shape" in ch:
         shape = _choice("flow.channel.shape", ch["shape"], tuple(CHANNEL_KEYS))
     else:
+        plate = [k for k in CHANNEL_KEYS["parallel_plate"] if k in ch]
+        if "radius" in ch and plate:
+            raise ParameterError(f"flow.channel.radius is given with flow.channel.{plate[0]}: give height and width "
+                                 "(a parallel plate) or radius (a capillary)")
         shape = "capillary" if "radius" in ch else "parallel_plate"
     _check_keys(ch, ("shape",) + CHANNEL_KEYS[shape], "flow.channel.", f"in [flow.channel] for shape = {shape!r}")
     names = _Names()
