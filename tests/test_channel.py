@@ -91,7 +91,7 @@ def test_plate_wall_shear_matches_an_independent_finite_difference_solution(rati
         est.append(grad / (6 * q / (w * h**2)))
     fd = (4 * est[1] - est[0]) / 3
     series = plate_wall_shear_rate(1.0, h, w) / (6.0 / (w * h**2))
-    assert series == pytest.approx(fd, rel=2e-4)
+    assert series == pytest.approx(fd, rel=2e-5)
     assert abs(series - 1) > 0.05  # the correction is not small at these ratios (so the test can fail)
 
 
