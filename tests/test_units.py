@@ -139,3 +139,15 @@ def test_quantity_arg_zero_and_non_numbers():
         quantity_arg("radius", True, "length", "radius_m")
     with pytest.raises(ParameterError, match="radius = .* is not a single quantity"):
         to_si("radius", UREG.Quantity([1.0, 2.0], "um"), "length")
+
+
+def test_flow_profiles_take_quantities():
+    from tetherflow import flows
+
+    a = flows.burst("230 1/s", "2.3 kHz", start_s="2 ms", duration_s=0.5e-3 * UREG.s)
+    b = flows.burst(230.0, 2300.0, start_s=2e-3, duration_s=0.5e-3)
+    assert a.times_s == pytest.approx(b.times_s, rel=1e-12) and a.rates_1_s == pytest.approx(b.rates_1_s, rel=1e-12)
+    c = flows.step("100 1/s", "1000 1/s", "1 ms", "0.1 ms")
+    assert c == flows.step(100.0, 1000.0, 1e-3, 1e-4)
+    with pytest.raises(ParameterError, match="flow.at_s = '1 m' has the wrong dimension"):
+        flows.step(100.0, 1000.0, "1 m")
