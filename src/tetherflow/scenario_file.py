@@ -39,14 +39,18 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from . import constants as C
 from . import flows
 from ._io import read_input, write_text
 from .bonds import (
     BOND_CLASSES,
+    BOND_COMMON_KEYS,
+    BOND_KEYS,
     BOND_PRESETS,
     Bond,
     thermal_energy_j,
 )
+from .channel import Capillary, ParallelPlate
 from .engine import check_cost
 from .presets import DEFAULT_PRESET, FORCE_PRESETS
 from .scenario import (
@@ -77,6 +81,7 @@ FLOW_PROFILES = {
     "step": ("before", "after", "at", "rise"),
     "burst": ("base", "peak", "start", "duration", "rise"),
     "table": ("times", "rates", "shear_rate"),
+    "chamber": ("flow_rate", "channel"),
 }
 
 #: [tether] keys: TOML key -> (dataclass field, quantity kind), per tether kind (besides kind, length, length_to),
@@ -85,20 +90,8 @@ TETHER_KEYS = {kind: {k.toml: (k.field, k.kind) for k in cls.KEYS} for kind, cls
 
 _BOND_CLASSES = BOND_CLASSES
 
-#: [bond] parameter keys per bond kind: TOML key -> (dataclass field, quantity kind; "vector:"/"matrix:" prefixes
-#: for lists of quantities, "sign" for +-1 numbers, "initial" for a Markov start distribution).
-BOND_KEYS = {
-    "bell": {"k0": ("k0_1_s", "rate"), "x_b": ("x_b_m", "length")},
-    "catch_slip": {"k_c": ("k_c_1_s", "rate"), "x_c": ("x_c_m", "length"), "k_s": ("k_s_1_s", "rate"),
-                   "x_s": ("x_s_m", "length")},
-    "dembo": {"k0": ("k0_1_s", "rate"), "sigma": ("sigma_n_per_m", "stiffness"),
-              "sigma_ts": ("sigma_ts_n_per_m", "stiffness")},
-    "markov": {"unbind_k0": ("unbind_k0_1_s", "vector:rate"), "unbind_x": ("unbind_x_m", "vector:length"),
-               "switch_k0": ("switch_k0_1_s", "matrix:rate"), "switch_x": ("switch_x_m", "matrix:length"),
-               "unbind_sign": ("unbind_sign", "vector:sign"), "switch_sign": ("switch_sign", "matrix:sign"),
-               "initial": ("initial", "initial")},
-}
-BOND_COMMON_KEYS = {"kbt": ("kbt_j", "energy"), "temperature": ("kbt_j", "temperature")}
+#: [bond] parameter keys per bond kind (tetherflow.bonds.BOND_KEYS, also the constructors' keyword aliases) and
+#: the keys every kind takes (tetherflow.bonds.BOND_COMMON_KEYS).
 
 _TOP_KEYS = ("preset", "variant", "description", "gravity")
 _TABLES = ("fluid", "cell", "flow", "tether", "bond", "forces", "numerics", "adhesion")
@@ -107,7 +100,7 @@ _FORCE_MODELS = {k: tuple(MODEL_CHOICES[k]) for k in ("parallel_model", "normal_
                                                       "basset_wall")}
 _NUMERICS_KEYS = ("steps_per_shear_time", "max_shear_times", "max_time", "history", "history_tol", "rtol",
                   "max_steps_per_shear_time", "extrapolate", "max_steps", "max_l1_steps", "scheme", "adaptive",
-                  "atol_position", "atol_tension", "dt")
+                  "atol_position", "atol_tension", "dt", "stop_height")
 
 # ---------------------------------------------------------------------------------------------------------------
 # one-line messages
@@ -316,6 +309,8 @@ def _flow(t: dict) -> Flow:
         profile = _choice("flow.profile", t["profile"], tuple(FLOW_PROFILES))
     elif "times" in t or "rates" in t:
         profile = "table"
+    elif "flow_rate" in t or "channel" in t:
+        profile = "chamber"
     else:
         profile = "constant"
     _check_keys(t, ("profile",) + FLOW_PROFILES[profile], "flow.", f"in [flow] with profile = {profile!r}")
@@ -337,6 +332,8 @@ def _flow(t: dict) -> Flow:
     if profile == "constant":
         return names.call(Flow, shear_rate_1_s=quantity("flow.shear_rate",
                                                         _required(t, "shear_rate", "flow.", '"2300 1/s"'), "rate"))
+    if profile == "chamber":
+        return _chamber(t)
     if profile == "step":
         before, after = rate("before"), rate("after")
         if max(before, after) <= 0:
@@ -358,6 +355,37 @@ def _flow(t: dict) -> Flow:
         raise ParameterError(f"flow.rates = {_show(t['rates'])} is out of range: the largest must be > 0 1/s")
     ref = quantity("flow.shear_rate", t["shear_rate"], "rate") if "shear_rate" in t else max(rates)
     return names.call(Flow, shear_rate_1_s=ref, times_s=times, rates_1_s=rates)
+
+
+#: [flow.channel] keys per channel shape (tetherflow.channel).
+CHANNEL_KEYS = {"parallel_plate": ("height", "width"), "capillary": ("radius",)}
+
+
+def _chamber(t: dict) -> Flow:
+    """``[flow] flow_rate = "10 uL/min"`` with ``[flow.channel]``: the wall shear rate of a flow chamber."""
+    q_raw = _required(t, "flow_rate", "flow.", '"10 uL/min"')
+    if "channel" not in t:
+        raise ParameterError("flow.channel is missing: a flow_rate needs the channel, e.g. [flow.channel] with "
+                             'height = "100 um" and width = "2 mm" (parallel plate) or radius = "50 um" (capillary)')
+    ch = _table(t, "channel", "flow.")
+    if "shape" in ch:
+        shape = _choice("flow.channel.shape", ch["shape"], tuple(CHANNEL_KEYS))
+    else:
+        plate = [k for k in CHANNEL_KEYS["parallel_plate"] if k in ch]
+        if "radius" in ch and plate:
+            raise ParameterError(f"flow.channel.radius is given with flow.channel.{plate[0]}: give height and width "
+                                 "(a parallel plate) or radius (a capillary)")
+        shape = "capillary" if "radius" in ch else "parallel_plate"
+    _check_keys(ch, ("shape",) + CHANNEL_KEYS[shape], "flow.channel.", f"in [flow.channel] for shape = {shape!r}")
+    names = _Names()
+    kw = {}
+    for k in CHANNEL_KEYS[shape]:
+        raw = _required(ch, k, "flow.channel.", '"100 um"')
+        kw[f"{k}_m"] = quantity(f"flow.channel.{k}", raw, "length")
+        names.add(f"flow.channel.{k}_m", f"flow.channel.{k}", raw)
+    names.add("flow.flow_rate_m3_s", "flow.flow_rate", q_raw)
+    channel = names.call(ParallelPlate if shape == "parallel_plate" else Capillary, **kw)
+    return names.call(Flow.from_flow_rate, quantity("flow.flow_rate", q_raw, "flow_rate"), channel)
 
 
 def _tether(t: dict):
@@ -528,6 +556,14 @@ def _numerics(t: dict, flow: Flow) -> Numerics:
         if k in t:
             kw[fld] = quantity(f"numerics.{k}", t[k], qkind)
             names.add(f"numerics.{fld}", f"numerics.{k}", t[k])
+    if "stop_height" in t:  # a multiple of r (a bare number), or a length ("1.3 um")
+        v = t["stop_height"]
+        if isinstance(v, str):
+            kw["stop_height_m"] = quantity("numerics.stop_height", v, "length")
+            names.add("numerics.stop_height_m", "numerics.stop_height", v)
+        else:
+            lo, hi = C.STOP_HEIGHT_RANGE_RADII
+            kw["stop_height_radii"] = _number("numerics.stop_height (in cell radii)", v, ge=lo, le=hi)
     return names.call(Numerics, **kw)
 
 
@@ -659,6 +695,8 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
     names = _Names()
     names.names.update(tether_names.names)
     names.names.update(cell_names.names)
+    names.add("numerics.stop_height_m", "numerics.stop_height")
+    names.add("numerics.stop_height_radii", "numerics.stop_height")
     if "gravity" in d:
         kw["gravity_m_s2"] = quantity("gravity", d["gravity"], "acceleration")
     try:
@@ -728,7 +766,9 @@ _EXAMPLE = """\
 # read; a bare number is only accepted for 0. Keys marked "required" must be given; the other values shown are
 # the defaults. Unknown keys, wrong units and out-of-range values are errors that name the key.
 
-description = "Example: a piliated cell (r = 1.5 um) on a 3 um tether near a wall in shear flow"
+# A free-text label, shown by tetherflow run and info beside the values actually used (which are recorded in
+# the outputs), so it need not repeat them.
+description = "{description}"
 
 # Force-model preset (tetherflow presets): "zakrisson2015" reproduces the paper, "exact" is the best physics.
 preset = "zakrisson2015"
@@ -763,6 +803,14 @@ density = "1070 kg/m^3"
 # ... or a table, piecewise linear and constant beyond its ends.
 {t}times = ["0 ms", "2 ms", "3 ms", "5 ms"]
 {t}rates = ["230 1/s", "2300 1/s", "2300 1/s", "230 1/s"]
+# ... or a flow chamber: the pump's flow rate through the channel gives S (a parallel plate: 6 Q/(w h^2) with the
+# finite-width correction; a capillary: 4 Q/(pi R^3)). The cell and tether must fit in 10 % of the channel's
+# height (diameter); a channel Reynolds number above 2000 is warned about.
+# flow_rate = "10 uL/min"
+# [flow.channel]
+# height = "100 um"              # parallel plate: the gap between the plates, and the width
+# width = "2 mm"
+# radius = "50 um"               # or a capillary: its radius (instead of height and width)
 # The time step is 1/(S steps_per_shear_time) with the largest S of the profile.
 
 [tether]
@@ -805,12 +853,27 @@ added_mass = true
 
 [numerics]
 steps_per_shear_time = 400       # time steps per 1/S
-max_shear_times = 60             # time limit in units of 1/S; or max_time = "30 ms"
+# The time limit: give at most one of these two (default: 60 shear times 1/S).
+# max_shear_times = 60           # in units of 1/S
+# max_time = "30 ms"             # or as a time
+# stop_height = 1.2              # stop when the centre is this many radii above the wall, or a length ("1.5 um")
 history = "exp"                  # Basset history quadrature: exp (fast) or l1 (the O(N^2) reference)
 history_tol = 1e-8
 # rtol = 1e-3                    # refine the step until two runs agree to rtol (else a "convergence" warning)
 # extrapolate = false            # Richardson extrapolation of runs at n and 2n steps per 1/S (second order)
 """
+
+
+_FLOW_WORDS = {"constant": "a constant shear flow", "step": "a step in shear", "burst": "a burst of shear",
+               "table": "a tabulated shear profile S(t)"}
+_TETHER_WORDS = {"stiff": "a cell on a stiff tether", "hookean": "a cell on a Hookean (spring) tether",
+                 "helix": "a cell on a type 1 pilus", "free": "a free sphere (no tether)"}
+
+
+def _example_description(flow: str, tether: str) -> str:
+    """The example's description: what kind of case it is, without numbers that an edit would leave behind."""
+    what = _TETHER_WORDS.get(tether, f"a cell on a {tether} tether")
+    return f"Example: {what} near a wall in {_FLOW_WORDS[flow]}"
 
 
 def example_text(flow: str = "constant", tether: str = "stiff", bond: str | None = "fimh_mannose",
@@ -827,7 +890,8 @@ def example_text(flow: str = "constant", tether: str = "stiff", bond: str | None
         return "" if x else "# "
 
     return _EXAMPLE.format(
-        name=name, c=on(flow == "constant"), s=on(flow == "step"), b=on(flow == "burst"), t=on(flow == "table"),
+        name=name, description=_example_description(flow, tether), c=on(flow == "constant"), s=on(flow == "step"),
+        b=on(flow == "burst"), t=on(flow == "table"),
         kind=tether, h=on(tether == "hookean"), p=on(tether == "helix"), bond=on(bond is not None),
         bond_preset=bond or "fimh_mannose",
     )
