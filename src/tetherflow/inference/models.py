@@ -286,7 +286,7 @@ class Model:
         """The transition list for parameter values (SI), without building (and validating) a bond object.
 
         Same layout and order as ``bonds.py``'s ``_terms`` (rates k0 exp(+-F x/k_BT) [Bell 1978], or
-        k0 exp[(sigma - sigma_ts) F^2/(2 sigma^2 k_BT)] [Dembo et al. 1988]); zero rates dropped.
+        k0 exp[(sigma - sigma_ts) F^2/(2 sigma^2 k_BT)], [Dembo et al. 1988]); zero rates dropped.
         """
         v = np.asarray(values, dtype=np.float64)
         eta = np.log(np.where(self.mechanical, 1.0, v))

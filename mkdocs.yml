@@ -1,0 +1,127 @@
+# The docs site: `mkdocs build --strict` from the repository root (pip install -e ".[docs]").
+# mkdocs-material + mkdocstrings + mkdocs-jupyter rather than Sphinx: one YAML file, Markdown pages that also read
+# well on the forge (physics.md, inference.md, adhesion.md stay plain Markdown), and a build of about a minute on
+# 2 CI cores, most of it executing the tutorial notebooks.
+site_name: tetherflow
+site_description: Forces on, and bond survival of, a cell tethered to a wall in a near-wall shear flow
+site_author: the tetherflow developers
+copyright: Copyright &copy; the tetherflow developers, BSD-3-Clause
+docs_dir: docs
+site_dir: site
+strict: true
+use_directory_urls: false   # the built site also works opened as files (file://.../site/index.html)
+
+exclude_docs: |
+  _hooks/
+
+hooks:
+  - docs/_hooks/cli_reference.py
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+  nav:
+    omitted_files: warn
+    not_found: warn
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - toc.integrate        # the page's headings in the left bar: the content gets the width
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      primary: indigo
+      toggle:
+        icon: material/brightness-7
+        name: Dark mode
+    - scheme: slate
+      primary: indigo
+      toggle:
+        icon: material/brightness-4
+        name: Light mode
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts: concepts.md
+  - The model (physics.md): physics.md
+  - Tutorials:
+      - Your own cell and bond: tutorials/01_cell_and_bond.ipynb
+      - A sweep and a survival map: tutorials/02_sweep_survival_map.ipynb
+      - A burst of shear: tutorials/03_burst_of_shear.ipynb
+      - Comparing tethers: tutorials/04_comparing_tethers.ipynb
+      - Fitting a bond to data: tutorials/05_fitting.ipynb
+  - Guides:
+      - Fitting bonds to data: inference.md
+      - Many-bond adhesion: adhesion.md
+  - Command line: cli.md
+  - API reference:
+      - tetherflow: api/index.md
+      - Scenarios, presets and flows: api/scenario.md
+      - Tethers: api/tethers.md
+      - Bonds: api/bonds.md
+      - Results and runs: api/results.md
+      - Analysis and plotting: api/analysis.md
+      - Sweeps: api/sweep.md
+      - Inference: api/inference.md
+      - Adhesion: api/adhesion.md
+      - Units, validation and constants: api/units.md
+  - Changelog: changelog.md
+  - Contributing: contributing.md
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - footnotes
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.details
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+extra_css:
+  - stylesheets/extra.css
+
+extra_javascript:
+  - javascripts/mathjax.js
+  - https://cdn.jsdelivr.net/npm/mathjax@3/es5/tex-mml-chtml.js
+
+plugins:
+  - search
+  - mkdocs-jupyter:
+      execute: true
+      allow_errors: false
+      include_source: true
+      ignore_h1_titles: false
+      include_requirejs: false
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            extensions:
+              - griffe_sphinx        # '#: ...' comments above module constants become their docstrings
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: false
+            filters: ["!^_"]
+            heading_level: 2
+            show_if_no_docstring: false
