@@ -101,7 +101,8 @@ def test_forces_numerics_and_variant():
     text = EXAMPLE
     text = replace_line(text, "lift = true", "lift = false")
     text = replace_line(text, '# basset_integrand = "body"', 'basset_integrand = "relative"')
-    text = replace_line(text, "max_shear_times = 60", 'max_time = "10 ms"')
+    text = replace_line(text, "# max_time = ", "max_time = ")
+    text = replace_line(text, 'max_time = "30 ms"', 'max_time = "10 ms"')
     text = replace_line(text, 'history = "exp"', 'history = "l1"')
     text = replace_line(text, 'variant = "full"', 'variant = "no_inertia"')
     sc = sf.loads(text).scenario
@@ -174,9 +175,9 @@ BAD = [
     ("steps_per_shear_time = 400", "steps_per_shear_time = 2", "numerics.steps_per_shear_time = 2 is out of range"),
     ("steps_per_shear_time = 400", "steps_per_shear_time = 40.5", "numerics.steps_per_shear_time = 40.5 is not an "
                                                                   "integer"),
-    ("max_shear_times = 60", 'max_shear_times = 60\nmax_time = "1 ms"', "numerics.max_time and "
+    ("# max_shear_times = 60", 'max_shear_times = 60\nmax_time = "1 ms"', "numerics.max_time and "
                                                                         "numerics.max_shear_times are both given"),
-    ("max_shear_times = 60", 'max_shear_times = "60"', "numerics.max_shear_times = '60' is not a number"),
+    ("# max_shear_times = 60", 'max_shear_times = "60"', "numerics.max_shear_times = '60' is not a number"),
     ("[cell]", "[cell.extra]", "cell.extra is not a known key"),
     ('preset = "fimh_mannose"', "", "bond: the [bond] table is empty"),
     ("[forces]", "[force]", "force is not a known key: allowed at the top level are preset"),
