@@ -293,3 +293,25 @@ def test_default_output_names_follow_the_scenario_file(folder):
     res = invoke("run", sub / "my case.toml")
     assert res.exit_code == 0, res.output
     assert Path("my case.nc").exists()  # in the current folder, named after the scenario file
+
+
+def test_run_csv_units_option(tmp_path, monkeypatch):
+    """--csv-units friendly writes the CSV in ms, µm and pN; a wrong value is one error line and writes nothing."""
+    monkeypatch.chdir(tmp_path)
+    assert invoke("init", "--bond", "none").exit_code == 0
+    res = invoke("run", "scenario.toml", "--csv", "--csv-units", "cgs")
+    assert res.exit_code == 2
+    assert error_line(res.stderr) == "error: --csv-units = 'cgs' is not one of: si, friendly"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scenario.toml"]
+    res = invoke("run", "scenario.toml", "--csv", "--csv-units", "friendly")
+    assert res.exit_code == 0, res.output
+    from tetherflow._io import csv_units
+
+    text = (tmp_path / "scenario.csv").read_text(encoding="utf-8")
+    units = csv_units(text)
+    assert (units["time"], units["y"], units["tension"]) == ("ms", "µm", "pN")
+    with xr.open_dataset(tmp_path / "scenario.nc", engine="h5netcdf") as ds:
+        y_last = float(ds["y"][-1])
+    last = text.splitlines()[-1].split(",")
+    names = [ln for ln in text.splitlines() if not ln.startswith("#")][0].split(",")
+    assert float(last[names.index("y")]) == pytest.approx(y_last * 1e6, rel=1e-9)
