@@ -104,7 +104,9 @@ def test_reynolds_numbers_are_their_closed_forms():
 
 
 def _chamber(q, channel, length="3 um", radius="1 um"):
-    return tf.presets.scenario(radius=radius, length=length, flow=tf.Flow.from_flow_rate(q, channel))
+    flow = tf.Flow.from_flow_rate(flow_rate_m3_s=q, channel=channel) if isinstance(q, float) else \
+        tf.Flow.from_flow_rate(q, channel)
+    return tf.presets.scenario(radius=radius, length=length, flow=flow)
 
 
 def test_the_cell_and_tether_must_fit_in_the_channel():
@@ -137,8 +139,15 @@ def test_a_turbulent_channel_is_warned_about_and_noted():
 
 def test_chamber_flows_are_validated():
     plate = ParallelPlate(height="100 um", width="2 mm")
-    with pytest.raises(ParameterError, match="flow.flow_rate_m3_s = 10 has no unit|flow_rate"):
+    with pytest.raises(ParameterError, match="flow.flow_rate = '10' has the wrong dimension"):
         tf.Flow.from_flow_rate("10", plate)
+    with pytest.raises(ParameterError, match="flow.flow_rate = 10 has no unit: give a quantity such as "
+                                             "flow_rate='10 uL/min', or flow_rate_m3_s=10 if it is already in m"):
+        tf.Flow.from_flow_rate(10, plate)
+    si = tf.Flow.from_flow_rate(flow_rate_m3_s=Q, channel=plate)
+    assert si.shear_rate_1_s == pytest.approx(tf.Flow.from_flow_rate("10 uL/min", plate).shear_rate_1_s, rel=1e-14)
+    with pytest.raises(ParameterError, match="give exactly one of them"):
+        tf.Flow.from_flow_rate("10 uL/min", plate, flow_rate_m3_s=Q)
     with pytest.raises(ParameterError, match="is out of range: must be > 0"):
         tf.Flow.from_flow_rate("-1 uL/min", plate)
     with pytest.raises(ParameterError, match="must be >= flow.channel.height_m"):

@@ -23,7 +23,7 @@ from . import _codes as K
 from . import constants as C
 from .channel import Channel, channel_from_dict, channel_reynolds, check_fits
 from .tethers import Stiff, Tether, tether_from_dict
-from .units import as_si, friendly_keywords
+from .units import as_si, friendly_keywords, quantity_arg
 from .validation import ParameterError, check_choice, check_int, check_real
 
 #: Force-model switches that a variant can turn off (physics.md §3.5).
@@ -174,15 +174,19 @@ class Flow:
         return self.shear_rate_1_s if self.is_constant else max(max(self.rates_1_s), self.shear_rate_1_s)
 
     @staticmethod
-    def from_flow_rate(flow_rate, channel: Channel) -> ChamberFlow:
+    def from_flow_rate(flow_rate=None, channel: Channel | None = None, *, flow_rate_m3_s=None) -> ChamberFlow:
         """The constant shear flow at the wall of a flow chamber: pump rate Q and channel -> S (a
         :class:`ChamberFlow`).
 
-        ``flow_rate``: a quantity (``"10 uL/min"``, a pint quantity) or a bare number in m^3/s; ``channel``: a
-        :class:`~tetherflow.channel.ParallelPlate` (6 Q/(w h^2) with the finite-width correction) or a
-        :class:`~tetherflow.channel.Capillary` (4 Q/(pi R^3)); see :mod:`tetherflow.channel` for the sources.
+        ``flow_rate``: a quantity (``"10 uL/min"``, a pint quantity; a bare number is refused), or
+        ``flow_rate_m3_s`` in m^3/s; ``channel``: a :class:`~tetherflow.channel.ParallelPlate` (6 Q/(w h^2) with
+        the finite-width correction) or a :class:`~tetherflow.channel.Capillary` (4 Q/(pi R^3)); see
+        :mod:`tetherflow.channel` for the sources.
         """
-        q = _flow_rate(flow_rate)
+        if (flow_rate is None) == (flow_rate_m3_s is None):
+            raise ParameterError("flow.flow_rate and flow.flow_rate_m3_s: give exactly one of them")
+        q = _flow_rate(flow_rate_m3_s if flow_rate is None else quantity_arg("flow.flow_rate", flow_rate,
+                                                                             "flow_rate", "flow_rate_m3_s"))
         if not isinstance(channel, Channel):
             raise ParameterError(f"flow.channel = {channel!r} is not a channel (ParallelPlate, Capillary)")
         return ChamberFlow(shear_rate_1_s=channel.wall_shear_rate_1_s(q), flow_rate_m3_s=q, channel=channel)

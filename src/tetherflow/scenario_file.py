@@ -385,7 +385,8 @@ def _chamber(t: dict) -> Flow:
         names.add(f"flow.channel.{k}_m", f"flow.channel.{k}", raw)
     names.add("flow.flow_rate_m3_s", "flow.flow_rate", q_raw)
     channel = names.call(ParallelPlate if shape == "parallel_plate" else Capillary, **kw)
-    return names.call(Flow.from_flow_rate, quantity("flow.flow_rate", q_raw, "flow_rate"), channel)
+    return names.call(Flow.from_flow_rate, channel=channel,
+                      flow_rate_m3_s=quantity("flow.flow_rate", q_raw, "flow_rate"))
 
 
 def _tether(t: dict):
