@@ -74,3 +74,13 @@ def test_scenario_file_stop_height_and_record(tmp_path):
         assert ds.attrs["param.numerics.stop_height_radii"] == 1.5
         assert ds.attrs["param.numerics.stop_height_m"] == pytest.approx(1.5 * 1.5e-6, rel=1e-12)
     assert run.trajectory["y"][-1] == pytest.approx(1.5 * 1.5e-6, rel=1e-9)
+
+
+def test_numerics_stop_height_keyword_as_in_files():
+    assert tf.Numerics(stop_height=1.5).stop_height_radii == 1.5
+    assert tf.Numerics(stop_height="1.5 um").stop_height_m == pytest.approx(1.5e-6, rel=1e-12)
+    assert tf.Numerics(max_time="20 ms").max_time_s == pytest.approx(0.02, rel=1e-12)
+    with pytest.raises(ParameterError, match="numerics.max_time = 0.02 has no unit"):
+        tf.Numerics(max_time=0.02)
+    with pytest.raises(ParameterError, match="give one of them"):
+        tf.Numerics(stop_height=1.5, stop_height_m=2e-6)

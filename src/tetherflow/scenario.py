@@ -14,6 +14,7 @@ The fields always hold SI floats, which the engine reads.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import warnings
 from dataclasses import dataclass, field, replace
 
@@ -265,6 +266,31 @@ class ForceModel:
         return not any(getattr(self, s) for s in SWITCHES)
 
 
+def _stop_height_keyword(cls):
+    """``Numerics(stop_height=1.5)`` (in radii) or ``Numerics(stop_height="1.5 um")`` (a length), as in files."""
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kwargs):
+        if "stop_height" in kwargs:
+            v = kwargs.pop("stop_height")
+            if "stop_height_radii" in kwargs or "stop_height_m" in kwargs:
+                raise ParameterError("numerics.stop_height is given with numerics.stop_height_radii or "
+                                     "numerics.stop_height_m: give one of them")
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                kwargs["stop_height_radii"] = v
+            else:
+                kwargs["stop_height_m"] = quantity_arg("numerics.stop_height", v, "length", "stop_height_m")
+        init(self, *args, **kwargs)
+
+    cls.__init__ = __init__
+    return cls
+
+
+@_stop_height_keyword
+@friendly_keywords({"max_time": ("max_time_s", "time"), "dt": ("dt_s", "time"),
+                    "atol_position": ("atol_position_m", "length"), "atol_tension": ("atol_tension_n", "force")},
+                   "numerics.")
 @dataclass(frozen=True)
 class Numerics:
     """How the equations are stepped (physics.md §7; :mod:`tetherflow.engine.loop`).
@@ -277,7 +303,8 @@ class Numerics:
     dt_s: an explicit uniform step (s) instead.
     stop_height_radii: the run stops when the centre comes down to this height, in sphere radii (default 1.2 r as
     in the paper, physics.md §1; valid :data:`~tetherflow.constants.STOP_HEIGHT_RANGE_RADII`); stop_height_m: the
-    same as a length (m), which then takes precedence. Either must lie below the start height.
+    same as a length (m), which then takes precedence. Either must lie below the start height. The keyword
+    ``stop_height`` takes either, as in scenario files: a number (radii) or a length (``"1.5 um"``).
     adaptive: error-controlled steps instead of uniform ones: the local error of position and tension is kept
     below atol + rtol |value| (rtol default :data:`~tetherflow.constants.ADAPTIVE_RTOL`; atol_position_m default
     rtol R0, atol_tension_n default rtol times the drag scale 6 pi eta r R0 S_max); the uniform grid remains for
