@@ -14,6 +14,7 @@ The fields always hold SI floats, which the engine reads.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import warnings
 from dataclasses import dataclass, field, replace
 
@@ -23,7 +24,7 @@ from . import _codes as K
 from . import constants as C
 from .channel import Channel, channel_from_dict, channel_reynolds, check_fits
 from .tethers import Stiff, Tether, tether_from_dict
-from .units import as_si, friendly_keywords
+from .units import as_si, friendly_keywords, quantity_arg
 from .validation import ParameterError, check_choice, check_int, check_real
 
 #: Force-model switches that a variant can turn off (physics.md §3.5).
@@ -174,15 +175,19 @@ class Flow:
         return self.shear_rate_1_s if self.is_constant else max(max(self.rates_1_s), self.shear_rate_1_s)
 
     @staticmethod
-    def from_flow_rate(flow_rate, channel: Channel) -> ChamberFlow:
+    def from_flow_rate(flow_rate=None, channel: Channel | None = None, *, flow_rate_m3_s=None) -> ChamberFlow:
         """The constant shear flow at the wall of a flow chamber: pump rate Q and channel -> S (a
         :class:`ChamberFlow`).
 
-        ``flow_rate``: a quantity (``"10 uL/min"``, a pint quantity) or a bare number in m^3/s; ``channel``: a
-        :class:`~tetherflow.channel.ParallelPlate` (6 Q/(w h^2) with the finite-width correction) or a
-        :class:`~tetherflow.channel.Capillary` (4 Q/(pi R^3)); see :mod:`tetherflow.channel` for the sources.
+        ``flow_rate``: a quantity (``"10 uL/min"``, a pint quantity; a bare number is refused), or
+        ``flow_rate_m3_s`` in m^3/s; ``channel``: a :class:`~tetherflow.channel.ParallelPlate` (6 Q/(w h^2) with
+        the finite-width correction) or a :class:`~tetherflow.channel.Capillary` (4 Q/(pi R^3)); see
+        :mod:`tetherflow.channel` for the sources.
         """
-        q = _flow_rate(flow_rate)
+        if (flow_rate is None) == (flow_rate_m3_s is None):
+            raise ParameterError("flow.flow_rate and flow.flow_rate_m3_s: give exactly one of them")
+        q = _flow_rate(flow_rate_m3_s if flow_rate is None else quantity_arg("flow.flow_rate", flow_rate,
+                                                                             "flow_rate", "flow_rate_m3_s"))
         if not isinstance(channel, Channel):
             raise ParameterError(f"flow.channel = {channel!r} is not a channel (ParallelPlate, Capillary)")
         return ChamberFlow(shear_rate_1_s=channel.wall_shear_rate_1_s(q), flow_rate_m3_s=q, channel=channel)
@@ -261,6 +266,31 @@ class ForceModel:
         return not any(getattr(self, s) for s in SWITCHES)
 
 
+def _stop_height_keyword(cls):
+    """``Numerics(stop_height=1.5)`` (in radii) or ``Numerics(stop_height="1.5 um")`` (a length), as in files."""
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self, *args, **kwargs):
+        if "stop_height" in kwargs:
+            v = kwargs.pop("stop_height")
+            if "stop_height_radii" in kwargs or "stop_height_m" in kwargs:
+                raise ParameterError("numerics.stop_height is given with numerics.stop_height_radii or "
+                                     "numerics.stop_height_m: give one of them")
+            if isinstance(v, int | float) and not isinstance(v, bool):
+                kwargs["stop_height_radii"] = v
+            else:
+                kwargs["stop_height_m"] = quantity_arg("numerics.stop_height", v, "length", "stop_height_m")
+        init(self, *args, **kwargs)
+
+    cls.__init__ = __init__
+    return cls
+
+
+@_stop_height_keyword
+@friendly_keywords({"max_time": ("max_time_s", "time"), "dt": ("dt_s", "time"),
+                    "atol_position": ("atol_position_m", "length"), "atol_tension": ("atol_tension_n", "force")},
+                   "numerics.")
 @dataclass(frozen=True)
 class Numerics:
     """How the equations are stepped (physics.md §7; :mod:`tetherflow.engine.loop`).
@@ -273,7 +303,8 @@ class Numerics:
     dt_s: an explicit uniform step (s) instead.
     stop_height_radii: the run stops when the centre comes down to this height, in sphere radii (default 1.2 r as
     in the paper, physics.md §1; valid :data:`~tetherflow.constants.STOP_HEIGHT_RANGE_RADII`); stop_height_m: the
-    same as a length (m), which then takes precedence. Either must lie below the start height.
+    same as a length (m), which then takes precedence. Either must lie below the start height. The keyword
+    ``stop_height`` takes either, as in scenario files: a number (radii) or a length (``"1.5 um"``).
     adaptive: error-controlled steps instead of uniform ones: the local error of position and tension is kept
     below atol + rtol |value| (rtol default :data:`~tetherflow.constants.ADAPTIVE_RTOL`; atol_position_m default
     rtol R0, atol_tension_n default rtol times the drag scale 6 pi eta r R0 S_max); the uniform grid remains for
