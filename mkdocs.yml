@@ -114,6 +114,7 @@ plugins:
           options:
             extensions:
               - griffe_sphinx        # '#: ...' comments above module constants become their docstrings
+              - docs/_hooks/griffe_docstrings.py:ReadAsWritten   # Sphinx roles and doctests as written
             docstring_style: numpy
             show_source: false
             show_root_heading: true
