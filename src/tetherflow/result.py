@@ -54,7 +54,8 @@ class Trajectory:
     ----------
     data : dict of name -> 1-D array, keys as in :data:`SERIES`.
     scenario : the :class:`~tetherflow.scenario.Scenario` that produced it.
-    stop_reason : "wall" (the centre reached 1.2 r), "time_limit" or "non_finite".
+    stop_reason : "wall" (the centre reached the stop height, numerics.stop_height, 1.2 r by default), "time_limit"
+        or "non_finite".
     warnings : validity warnings (physics.md §6): a model's range left a little; empty when it stayed inside.
     info : numerics (dt, steps, wall time, the peak over every step, diagnostics) and anything else worth keeping.
     bond : the bond whose survival was carried along the run (``data["survival"]``), or None.

@@ -114,8 +114,8 @@ class Run:
 
     @property
     def survival_at_end(self) -> float | None:
-        """Survival when the run stopped (at the wall, 1.2 r, when ``stop_reason == "wall"``); None without a bond;
-        NaN for an invalid run."""
+        """Survival when the run stopped (at the wall, the stop height 1.2 r by default, when
+        ``stop_reason == "wall"``); None without a bond; NaN for an invalid run."""
         if self.survival is None:
             return None
         if not self.trajectory.is_valid:
