@@ -52,7 +52,8 @@ def test_wide_plate_tends_to_6q_over_wh2_with_the_first_order_width_correction()
     assert plate_wall_shear_rate(Q, h, 1e4 * h) / (6 * Q / (1e4 * h * h**2)) == pytest.approx(1.0, abs=1e-4)
 
 
-#: Shah & London (1978), Table 40 (rectangular ducts): f Re for aspect ratios h/w (D_h = 2wh/(w+h)).
+#: Shah & London (1978), rectangular ducts: f Re (Fanning) for aspect ratios h/w, D_h = 2wh/(w+h) (values as
+#: recalled from their table; the series reproduces them to 2e-6).
 SHAH_LONDON_FRE = {1.0: 14.22708, 0.5: 15.54806, 0.25: 18.23278, 0.125: 20.58464, 0.0: 24.0}
 
 

@@ -3,8 +3,10 @@
 Users of a flow chamber know Q and the channel, not S. Two shapes, each a frozen dataclass (SI inside):
 
 - :class:`ParallelPlate`, a rectangular duct of height h (the short side, between the plates) and width w: fully
-  developed laminar (Poiseuille) flow has the series solution of Cornish (1928) (also Shah & London 1978, §VII.B,
-  and White, *Viscous Fluid Flow*, 3rd ed., §3-3.3 [recalled section numbers]). With G = -dp/dx and odd n,
+  developed laminar (Poiseuille) flow has the series solution of Cornish (1928), Proc. R. Soc. A 120, 691 (also
+  Shah & London 1978, *Laminar Flow Forced Convection in Ducts*, and White, *Viscous Fluid Flow*) [lit; the
+  series is re-derived here from the Poisson problem and checked by tests/test_channel.py against Shah & London's
+  f Re values and an independent finite-difference solution]. With G = -dp/dx and odd n,
 
       u(y, z) = G/(2 eta) y (h - y) - 4 G h^2/(eta pi^3) sum 1/n^3 cosh(n pi z/h)/cosh(n pi w/(2h)) sin(n pi y/h)
       Q = G h^3 w/(12 eta) [1 - (192 h/(pi^5 w)) sum tanh(n pi w/(2h))/n^5]
