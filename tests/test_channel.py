@@ -205,7 +205,7 @@ def test_scenario_file_channel_errors(channel, expected):
 def test_scenario_file_flow_rate_needs_a_channel():
     with pytest.raises(ParameterError, match="flow.channel is missing"):
         sf.loads(FILE.format(channel="").replace("[flow.channel]", ""))
-    with pytest.raises(ParameterError, match="flow.shear_rate is not a known key"):
+    with pytest.raises(ParameterError, match="flow.flow_rate and flow.shear_rate are both given"):
         sf.loads(FILE.format(channel='radius = "50 um"').replace('flow_rate = "10 uL/min"',
                                                                  'flow_rate = "10 uL/min"\nshear_rate = "1 1/s"'))
 

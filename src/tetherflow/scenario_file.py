@@ -310,6 +310,9 @@ def _flow(t: dict) -> Flow:
     elif "times" in t or "rates" in t:
         profile = "table"
     elif "flow_rate" in t or "channel" in t:
+        if "shear_rate" in t:
+            raise ParameterError("flow.flow_rate and flow.shear_rate are both given: give one of them (the flow rate "
+                                 "and the channel give the wall shear rate)")
         profile = "chamber"
     else:
         profile = "constant"
