@@ -164,7 +164,7 @@ def test_run_info_plot_end_to_end(tmp_path):
         got.info["scenario_file"]["text"]
     # the CSV has one row per sample, the same times
     rows = [ln for ln in (tmp_path / "case.csv").read_text().splitlines() if not ln.startswith("#")]
-    assert rows[0].startswith("t [s],x [m]") and len(rows) - 1 == len(ref.t)
+    assert rows[0].startswith("time,x,y,") and len(rows) - 1 == len(ref.t)
     assert float(rows[-1].split(",")[0]) == pytest.approx(float(ref.t[-1]), rel=1e-9)
     # info, text and JSON
     res = runner.invoke(app, ["info", str(out)])

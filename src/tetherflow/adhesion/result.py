@@ -254,16 +254,18 @@ class AdhesionResult:
         return write_netcdf(self.to_xarray(), path)
 
     def to_csv(self, path):
-        """The trajectory columns (:data:`SERIES`) as CSV with a ``name [unit]`` header; seed, status, outcome and
-        warnings in ``#`` lines (the bond table and the events are in the netCDF file only). Written atomically."""
+        """The trajectory columns (:data:`SERIES`) as CSV, named as in the netCDF file (``time``, ``x``, ...) with a
+        ``#`` line of their units; seed, status, outcome and warnings in ``#`` lines above (the bond table and the
+        events are in the netCDF file only). Written atomically."""
         from .._io import csv_text, write_text
 
         s = self.summary()
         head = [f"tetherflow {self.version} many-bond adhesive dynamics; seed {self.seed}; stop {self.stop_reason}; "
                 f"status {self.status}; outcome {s['outcome']}"]
         head += [f"warning: {w}" for w in self.warnings] + [f"invalid: {w}" for w in self.invalid]
-        units = {n: SERIES.get(n, ("", ""))[0] for n in self.data}
-        return write_text(path, csv_text(self.data, units, head))
+        cols = {("time" if n == "t" else n): v for n, v in self.data.items()}  # the netCDF's names
+        units = {c: SERIES.get(n, ("", ""))[0] for c, n in zip(cols, self.data)}
+        return write_text(path, csv_text(cols, units, head))
 
     @classmethod
     def from_xarray(cls, ds) -> AdhesionResult:
