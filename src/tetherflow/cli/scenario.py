@@ -15,10 +15,11 @@ import typer
 
 from .._io import check_output
 from ..bonds import BOND_PRESETS, bond_preset, bond_to_dict
-from ..plotting import plot_run
+from ..plotting import PANELS, check_figure_output, plot_run, plot_runs
 from ..presets import DEFAULT_PRESET, FORCE_PRESETS, PRESET_DOCS
 from ..run import Run, run_file
 from ..scenario import VARIANTS
+from ..sweep.view import is_sweep_result, open_sweep, plot_sweep, sweep_info_lines, sweep_summary
 from ..scenario_file import (
     BOND_COMMON_KEYS,
     BOND_KEYS,
@@ -28,7 +29,7 @@ from ..scenario_file import (
     write_example,
 )
 from ..tethers import REGISTRY
-from ..validation import check_choice
+from ..validation import ParameterError, check_choice
 from ._app import app
 from ._common import EXIT_INVALID, EXIT_IO, Phases, TimeBar, command, duration, fail, progress_wanted, to_json
 
@@ -170,15 +171,19 @@ def run_command(
 
 @command(app, "info")
 def info_command(
-    result: Path = typer.Argument(..., metavar="RESULT.nc", help="netCDF file written by tetherflow run or "
-                                  "tetherflow simulate."),
+    result: Path = typer.Argument(..., metavar="RESULT.nc", help="netCDF file written by tetherflow run, "
+                                  "tetherflow simulate or tetherflow sweep."),
     as_json: bool = typer.Option(False, "--json", metavar="", help="Print one JSON object (every parameter included)."),
 ):
     """Summarise a saved result: version, preset, stop reason, status, peak tension, survival, provenance,
-    warnings.
+    warnings; for a sweep: its axes, quantities, counts of ok/invalid/failed points and warnings, provenance.
 
     Example: tetherflow info case.nc --json
     """
+    if is_sweep_result(result):
+        summary = sweep_summary(open_sweep(result), result)
+        typer.echo(to_json(summary) if as_json else "\n".join(sweep_info_lines(summary)))
+        return
     run = Run.from_netcdf(result)
     if as_json:
         typer.echo(to_json({"file": str(result), **run.summary()}))
@@ -190,23 +195,70 @@ def info_command(
 
 @command(app, "plot")
 def plot_command(
-    result: Path = typer.Argument(..., metavar="RESULT.nc", help="netCDF file written by tetherflow run."),
-    output: Path = typer.Option(None, "-o", "--output", help="PNG file to write (default: <result name>.png in "
-                                "the current folder)."),
+    results: list[Path] = typer.Argument(..., metavar="RESULT.nc...", help="netCDF file(s) written by tetherflow "
+                                         "run (several: overlaid), or one written by tetherflow sweep."),
+    output: Path = typer.Option(None, "-o", "--output", help="Image to write: .png, .pdf or .svg, by the extension "
+                                "(default: <first result's name>.png in the current folder)."),
     bond: str = typer.Option(None, "--bond", help="Draw the survival of this bond preset along the tension "
                              "(default: the run's own bond, if it has one)."),
+    panel: list[str] = typer.Option([], "--panel", help="Only this panel: tension, forces, path or survival "
+                                    "(repeatable; default: all that apply)."),
+    label: list[str] = typer.Option([], "--label", help="Legend label of each run when overlaying several, in "
+                                    "order (repeatable; default: the file names)."),
+    x: str = typer.Option(None, "--x", help="Sweep: the axis along the x axis (default: the first numeric axis)."),
+    color: str = typer.Option(None, "--color", help="Sweep: the axis drawn as one line per value (default: the "
+                              "next axis; two numeric axes give a heat map)."),
+    quantity: str = typer.Option(None, "--quantity", help="Sweep: the quantity to draw (default: survival_at_wall "
+                                 "if kept, else the first numeric one)."),
 ):
-    """Draw a saved result: force components, tension (and S(t)), the cell's path and the bond's survival.
+    """Draw saved results: force components, tension (and S(t)), the cell's path and the bond's survival;
+    several runs overlaid; or a sweep (a quantity against one axis, a line per value of another, or a heat map).
 
-    Example: tetherflow plot case.nc -o case.png --bond papg_galabiose
+    Examples: tetherflow plot case.nc -o case.pdf --panel tension;
+    tetherflow plot a.nc b.nc --label "type 1 pilus" --label stiff -o compare.svg;
+    tetherflow plot grid.nc --x shear_rate --color tether_kind --quantity survival_at_wall
     """
-    out = check_output(Path(output) if output is not None else Path(Path(result).stem + ".png"), ".png",
-                       "--output")
+    first = Path(results[0])
+    out, _ = check_figure_output(Path(output) if output is not None else Path(first.stem + ".png"), "--output")
+    panels = tuple(panel) or None
+    if panels is not None:
+        for p in panels:
+            check_choice("--panel", p, PANELS)
+    sweeps = [is_sweep_result(r) for r in results]
+    if any(sweeps):
+        if len(results) > 1:
+            raise ParameterError(f"RESULT = {str(results[sweeps.index(True)])!r} is a sweep: plot one sweep at a "
+                                 "time, and runs without it")
+        for opt, v in (("--bond", bond), ("--panel", panels), ("--label", label or None)):
+            if v is not None:
+                raise ParameterError(f"{opt} is for run results: {str(first)!r} is a sweep (use --x, --color, "
+                                     "--quantity)")
+        ds = open_sweep(first)
+        with Phases(["drawing " + out.name], progress_wanted()):
+            written = plot_sweep(ds, out, x=x, color=color, quantity=quantity, source=first.name)
+        typer.echo(f"wrote {written}")
+        return
+    for opt, v in (("--x", x), ("--color", color), ("--quantity", quantity)):
+        if v is not None:
+            raise ParameterError(f"{opt} = {v!r} is for sweep results: {str(first)!r} is a run (use --panel, --label)")
+    if label and len(label) != len(results):
+        raise ParameterError(f"--label given {len(label)} time(s) for {len(results)} result file(s): give one label "
+                             "per file, in order, or none (the file names)")
+    if len(results) > 1 and panels is not None and "forces" in panels:
+        raise ParameterError("--panel = 'forces' draws one run's force components: give one result file, or "
+                             "--panel tension, path or survival to overlay several")
     the_bond = bond_preset(check_choice("--bond", bond, tuple(BOND_PRESETS))) if bond is not None else None
-    with Phases(["reading " + Path(result).name, "drawing " + out.name], progress_wanted()) as bar:
-        run = Run.from_netcdf(result)
-        bar.next()
-        written = plot_run(run, out, bond=the_bond)
+    names = [Path(r).name for r in results]
+    with Phases([f"reading {n}" for n in names] + ["drawing " + out.name], progress_wanted()) as bar:
+        runs = []
+        for r in results:
+            runs.append(Run.from_netcdf(r))
+            bar.next()
+        if len(runs) == 1:
+            written = plot_run(runs[0], out, bond=the_bond, panels=panels)
+        else:
+            written = plot_runs(runs, out, labels=list(label) or [Path(r).stem for r in results], bond=the_bond,
+                                panels=panels)
         bar.next()
     typer.echo(f"wrote {written}")
 

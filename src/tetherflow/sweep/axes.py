@@ -1,4 +1,12 @@
-"""Sweep axes: which scenario parameter a name means, and its values in SI (lists or ranges, with units)."""
+"""Sweep axes: which scenario parameter a name means, and its values in SI (lists or ranges, with units).
+
+Every axis has a name for people (:func:`axis_names`: ``shear_rate``, ``radius``, ``tether_length``,
+``tether_kind``, ``variant``, ...): it is the name to use in a sweep file and in ``tetherflow.sweep(...)``, and the
+name of the result's dimension, whose coordinate is in the display unit of :data:`DISPLAY_UNITS` (``radius`` in um,
+``shear_rate`` in 1/s) with a ``units`` attribute. The parameter's path in :meth:`Scenario.to_dict`
+(``cell.radius_m``, ``flow.shear_rate_1_s``) and the path without its unit suffix (``cell.radius``) are accepted
+as well (sweep files of 0.1 keep working), and mean the same axis.
+"""
 
 from __future__ import annotations
 
@@ -31,6 +39,31 @@ _SUFFIXES = (
     ("_j", "energy", "J"),
 )
 
+
+#: Display units of the result's coordinates, by quantity kind: (unit as written in files, factor from SI).
+DISPLAY_UNITS = {
+    "length": ("um", 1e6),
+    "time": ("ms", 1e3),
+    "rate": ("1/s", 1.0),
+    "force": ("pN", 1e12),
+    "stiffness": ("pN/um", 1e6),
+    "velocity": ("um/s", 1e6),
+    "energy": ("pN*nm", 1e21),
+    "viscosity": ("mPa*s", 1e3),
+    "density": ("kg/m^3", 1.0),
+    "acceleration": ("m/s^2", 1.0),
+    "dimensionless": ("1", 1.0),
+}
+
+#: Names for people where the bare field name would be ambiguous or unclear (the others: the field name without
+#: its unit suffix, e.g. ``cell.radius_m`` -> ``radius``, ``forces.lift`` -> ``lift``).
+_HUMAN = {
+    "cell.density_kg_m3": "cell_density",
+    "fluid.density_kg_m3": "fluid_density",
+    "tether.kind": "tether_kind",
+    "tether.length_m": "tether_length",
+    "gravity_m_s2": "gravity",
+}
 
 # ---------------------------------------------------------------------------------------------------------------
 # axes: which parameter, what values
@@ -94,9 +127,51 @@ def _registry() -> dict:
     return reg
 
 
+@functools.lru_cache(maxsize=1)
+def _human_names() -> dict:
+    """path -> the name for people (unique: checked here)."""
+    out = {}
+    for path in _registry():
+        out[path] = _HUMAN.get(path) or _short(path).rsplit(".", 1)[-1]
+    names = list(out.values())
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:  # a new field clashing with another's name: give one of them an entry in _HUMAN
+        raise RuntimeError(f"sweep axis names clash: {dup}")
+    return out
+
+
+def human_name(path: str) -> str:
+    """The name for people of a parameter path (``flow.shear_rate_1_s`` -> ``shear_rate``); ``path`` itself when
+    it is not a sweepable parameter (a registered worker's own axis)."""
+    return _human_names().get(path, path)
+
+
+def display_units(p) -> tuple[str, float]:
+    """(unit, factor from SI) of an axis' coordinate (:data:`DISPLAY_UNITS`); ("", 1) for non-numeric axes."""
+    if p.type != "float":
+        return "", 1.0
+    return DISPLAY_UNITS.get(p.kind or "dimensionless", (p.units, 1.0))
+
+
 def axis_names() -> list[str]:
-    """The canonical names of every parameter that can be an axis."""
-    return sorted(_registry())
+    """The names (for people) of every parameter that can be an axis."""
+    return sorted(_human_names().values())
+
+
+def axis_help() -> str:
+    """The axis names with their units, for messages: ``radius (um), shear_rate (1/s), ..., variant``."""
+    reg = _registry()
+    items = []
+    for path, name in sorted(_human_names().items(), key=lambda kv: kv[1]):
+        unit = display_units(reg[path])[0]
+        items.append(f"{name} ({unit})" if unit and unit != "1" else name)
+    return ", ".join(items)
+
+
+def carries_si_suffix(name: str) -> bool:
+    """Whether an axis name ends in its SI unit (``cell.radius_m``, ``shear_rate_1_s``): then bare numbers are in
+    SI, as for Python arguments so named; other names need strings with units (``"1.5 um"``)."""
+    return bool(_suffix(str(name).strip())[0])
 
 
 def _short(path: str) -> str:
@@ -115,6 +190,9 @@ def _resolve(name) -> _Param:
         key = "variant"
     if key in reg:
         return reg[key]
+    by_name = {v: k for k, v in _human_names().items()}
+    if key in by_name:
+        return reg[by_name[key]]
     if "." in key:
         cands = [p for p in reg if _short(p) == key]
     else:
@@ -122,12 +200,18 @@ def _resolve(name) -> _Param:
     if len(cands) == 1:
         return reg[cands[0]]
     if len(cands) > 1:
-        raise ParameterError(f"axis {name!r} is ambiguous: use one of: {', '.join(sorted(cands))}")
-    raise ParameterError(f"axis {name!r} is not a scenario parameter: use one of: {', '.join(axis_names())}")
+        raise ParameterError(f"axis {name!r} is ambiguous: use one of: "
+                             f"{', '.join(sorted(human_name(c) for c in cands))}")
+    raise ParameterError(f"axis {name!r} is not a scenario parameter: use one of: {axis_help()}")
 
 
-def _quantity(name: str, value, p: _Param) -> float:
-    """A float in SI from a number or a string with units."""
+def _quantity(name: str, value, p: _Param, bare_ok: bool = True) -> float:
+    """A float in SI from a number or a string with units (a bare number only where ``bare_ok``, else refused)."""
+    if (not bare_ok and p.units not in ("", "1") and isinstance(value, int | float | np.number)
+            and not isinstance(value, bool) and value != 0):
+        unit = display_units(p)[0]
+        raise ParameterError(f"{name} = {value!r} has no unit: give a string with a unit, e.g. '{value!r} {unit}', "
+                             f"or name the axis {p.path!r} for numbers in {p.units}")
     if p.kind is not None:
         return to_si(name, value, p.kind)
     if isinstance(value, bool) or not isinstance(value, int | float | str):
@@ -144,12 +228,12 @@ def _quantity(name: str, value, p: _Param) -> float:
     return v
 
 
-def _value(name: str, value, p: _Param):
+def _value(name: str, value, p: _Param, bare_ok: bool = True):
     """One axis value, converted (SI float, int, bool, str or Bond) and type-checked."""
     if p.type == "float":
         if value is None:
             raise ParameterError(f"{name} = None is not a quantity")
-        return _quantity(name, value, p)
+        return _quantity(name, value, p, bare_ok)
     if p.type == "int":
         if isinstance(value, float) and value.is_integer():
             value = int(value)
@@ -177,7 +261,7 @@ def _value(name: str, value, p: _Param):
     return value
 
 
-def _values(name: str, spec, p: _Param) -> list:
+def _values(name: str, spec, p: _Param, bare_ok: bool = True) -> list:
     """The list of an axis' values from a list or a range {start, stop, num[, log]} / {start, stop, step}."""
     if isinstance(spec, dict):
         if p.type != "float":
@@ -188,8 +272,8 @@ def _values(name: str, spec, p: _Param) -> list:
                 f"axis {name!r} = {spec!r} is not a range: give {{start, stop, num}} (optionally log = true) or "
                 "{start, stop, step}"
             )
-        a = _quantity(f"{name}.start", spec["start"], p)
-        b = _quantity(f"{name}.stop", spec["stop"], p)
+        a = _quantity(f"{name}.start", spec["start"], p, bare_ok)
+        b = _quantity(f"{name}.stop", spec["stop"], p, bare_ok)
         log = spec.get("log", False)
         if not isinstance(log, bool):
             raise ParameterError(f"axis {name!r}: log = {log!r} is not one of: true, false")
@@ -202,7 +286,7 @@ def _values(name: str, spec, p: _Param) -> list:
             return [float(x) for x in np.linspace(a, b, n)]
         if log:
             raise ParameterError(f"axis {name!r}: log = true needs num, not step")
-        step = _quantity(f"{name}.step", spec["step"], p)
+        step = _quantity(f"{name}.step", spec["step"], p, bare_ok)
         if not step > 0 or b < a:
             raise ParameterError(f"axis {name!r}: a stepped range needs step > 0 and stop >= start")
         n = int(math.floor((b - a) / step * (1 + 1e-12) + 1e-9)) + 1
@@ -214,29 +298,59 @@ def _values(name: str, spec, p: _Param) -> list:
     vals = list(np.asarray(spec).tolist()) if isinstance(spec, np.ndarray) else list(spec)
     if not vals:
         raise ParameterError(f"axis {name!r} has no values")
-    return [_value(f"{name}[{i}]", v, p) for i, v in enumerate(vals)]
+    return [_value(f"{name}[{i}]", v, p, bare_ok) for i, v in enumerate(vals)]
 
 
 @dataclass(frozen=True)
 class Axis:
-    """One dimension of a sweep: the parameter it sets (its name, also the dimension's) and its values (SI)."""
+    """One dimension of a sweep: the parameter it sets (``name``, its path, e.g. ``cell.radius_m``), its values
+    (SI), and the dimension of the result (``dim``, the name for people, e.g. ``radius``) whose coordinate is in
+    ``coord_units`` (``coord_scale`` times the SI value)."""
 
     name: str
     values: tuple
     type: str
     units: str = ""
+    dim: str = ""
+    coord_units: str = ""
+    coord_scale: float = 1.0
+
+    def __post_init__(self):
+        if not self.dim:
+            object.__setattr__(self, "dim", human_name(self.name))
 
     @property
     def coord(self) -> np.ndarray:
-        """The coordinate values (bond axes: the bonds' names)."""
+        """The coordinate values, in ``coord_units`` (bond axes: the bonds' names)."""
         if self.type == "bond":
             return np.array([b.name for b in self.values], dtype=str)
         if self.type == "str":
             return np.array(self.values, dtype=str)
-        return np.array(self.values, dtype={"float": np.float64, "int": np.int64, "bool": bool}[self.type])
+        if self.type == "float":
+            return np.array(self.values, dtype=np.float64) * self.coord_scale
+        return np.array(self.values, dtype={"int": np.int64, "bool": bool}[self.type])
+
+    def coord_attrs(self) -> dict:
+        """Attributes of the coordinate: units (as written in files), the parameter it sets, the SI unit."""
+        a = {"long_name": self.dim.replace("_", " "), "parameter": self.name}
+        if self.coord_units and self.coord_units != "1":
+            a["units"] = self.coord_units
+        if self.units and self.units != "1":
+            a["si_units"] = self.units
+        return a
 
     def to_json(self):
+        """The axis as the spec of a sweep records it (path-independent of the display names: values in SI)."""
         vals = [_plain(b.to_dict()) for b in self.values] if self.type == "bond" else list(self.values)
         return {"values": vals, "units": self.units, "type": self.type}
+
+
+def make_axis(given_name: str, spec) -> Axis:
+    """The :class:`Axis` of a name (any accepted form) and its values (a list or a range)."""
+    p = _resolve(given_name)
+    dim = human_name(p.path)
+    vals = _values(dim, spec, p, bare_ok=carries_si_suffix(given_name) or p.units in ("", "1"))
+    cu, scale = display_units(p)
+    return Axis(p.path, tuple(vals), p.type, p.units, dim, cu, scale)
 
 

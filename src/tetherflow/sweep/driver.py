@@ -55,8 +55,7 @@ def _assemble(plan: SweepPlan, parts: list, attrs: dict):
         return col.reshape(plan.shape + col.shape[1:])
 
     dims = plan.dims
-    coords = {a.name: (a.name, a.coord, {"units": a.units, "long_name": a.name} if a.units else
-                       {"long_name": a.name}) for a in plan.axes}
+    coords = {a.dim: (a.dim, a.coord, a.coord_attrs()) for a in plan.axes}
     data = {
         "status": (dims, column("status"), {"long_name": "ok; invalid: the run failed numerically or left a model's "
                                             "range grossly (its numbers are NaN, error says why); error: the point "
@@ -379,7 +378,8 @@ def _run_in_store(plan, st, client, scheduler, workers, parallel, batch_size, pr
         "tetherflow_version": __version__,
         "dims": json.dumps(list(plan.dims)),
         "base_scenario_json": json.dumps(_plain(plan.base.to_dict())),
-        "axes_json": json.dumps({a.name: a.to_json() for a in plan.axes}),
+        "axes_json": json.dumps({a.dim: {"parameter": a.name, **a.to_json(), "coordinate_units": a.coord_units}
+                                 for a in plan.axes}),
         "keep": json.dumps(list(plan.keep)),
         "bond_json": json.dumps(None if plan.bond is None else _plain(plan.bond.to_dict())),
         "seed": plan.seed,

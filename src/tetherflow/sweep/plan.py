@@ -22,7 +22,7 @@ from ..run import bond_force
 from ..scenario import Scenario
 from ..tethers import TETHER_KINDS
 from ..validation import ParameterError, check_choice, check_int
-from .axes import Axis, _resolve, _values
+from .axes import Axis, _resolve, human_name, make_axis
 
 #: Quantities kept per point by default (those needing a bond are left out when there is none).
 DEFAULT_KEEP = ("peak_tension", "survival_at_wall", "time_to_wall", "stop_reason")
@@ -70,7 +70,8 @@ class SweepPlan:
 
     @property
     def dims(self) -> tuple:
-        return tuple(a.name for a in self.axes)
+        """The result's dimensions: the axes' names for people (``shear_rate``, ``radius``, ``tether_kind``)."""
+        return tuple(a.dim for a in self.axes)
 
     @property
     def shape(self) -> tuple:
@@ -157,13 +158,13 @@ def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: in
     for name, spec in axes.items():
         p = _resolve(name)
         if p.path in seen:
-            raise ParameterError(f"axis {name!r} repeats {seen[p.path]!r} (both set {p.path})")
+            raise ParameterError(f"axis {name!r} repeats {seen[p.path]!r} (both set {human_name(p.path)})")
         seen[p.path] = name
-        vals = _values(p.path, spec, p)
-        keys = [v.name for v in vals] if p.type == "bond" else vals
+        ax = make_axis(name, spec)
+        keys = [v.name for v in ax.values] if p.type == "bond" else list(ax.values)
         if len(set(keys)) != len(keys):
             raise ParameterError(f"axis {name!r} repeats a value: {keys!r}")
-        out.append(Axis(p.path, tuple(vals), p.type, p.units))
+        out.append(ax)
     kinds = {base.tether.kind}
     for a in out:
         if a.name == "tether.kind":
@@ -172,8 +173,8 @@ def plan_sweep(base, axes, keep=None, bond=None, *, seed: int = 0, n_samples: in
         if a.name.startswith("tether.") and a.name != "tether.kind":
             field = a.name.split(".", 1)[1]
             if not any(field in {f.name for f in dataclasses.fields(TETHER_KINDS[k])} for k in kinds):
-                raise ParameterError(f"axis {a.name!r}: a {'/'.join(sorted(kinds))} tether has no {field} (sweep "
-                                     "tether.kind too, or give the base a tether that has it)")
+                raise ParameterError(f"axis {a.dim!r}: a {'/'.join(sorted(kinds))} tether has no {field} (sweep "
+                                     "tether_kind too, or give the base a tether that has it)")
     if bond is not None and not isinstance(bond, Bond):
         if not isinstance(bond, str):
             raise ParameterError(f"bond = {bond!r} is not a bond preset name or a Bond")
@@ -234,9 +235,9 @@ def _check_axis_values(plan: SweepPlan):
                 check_cost(sc)
             except ParameterError as e:
                 v = a.values[i]
-                unit = f" {a.units}" if a.units and a.units != "1" else ""
-                shown = f"{v:g}{unit}" if isinstance(v, float) else repr(v)
-                raise ParameterError(f"axis {a.name!r} value {shown}: {e}") from None
+                unit = f" {a.coord_units}" if a.coord_units and a.coord_units != "1" else ""
+                shown = f"{v * a.coord_scale:g}{unit}" if isinstance(v, float) else repr(v)
+                raise ParameterError(f"axis {a.dim!r} value {shown}: {e}") from None
 
 
 # ---------------------------------------------------------------------------------------------------------------
