@@ -140,7 +140,7 @@ def test_pilus_at_1e6_per_s_is_invalid_in_a_run_and_in_a_sweep(folder):
     info = cli("info", "p.nc")
     assert info.exit_code == 0 and "INVALID" in info.stdout
     base = sf.loads(text).scenario
-    ds = sweep(base, {"flow.shear_rate": [100.0, 1e6]}, ("peak_tension", "stop_reason"), parallel=False)
+    ds = sweep(base, {"flow.shear_rate_1_s": [100.0, 1e6]}, ("peak_tension", "stop_reason"), parallel=False)
     assert ds["status"].values.tolist() == ["ok", "invalid"]
     assert np.isfinite(ds["peak_tension"].values[0]) and np.isnan(ds["peak_tension"].values[1])
 
@@ -172,7 +172,7 @@ def test_survival_at_the_wall_is_nan_when_the_wall_is_not_reached():
     assert tr.stop_reason == "time_limit" and tr.is_valid
     assert np.isnan(tr.survival_at_wall) and 0 < tr.survival_at_end <= 1
     ds = sweep(sf.loads(case(shear="100 1/s", numerics='max_time = "1 ms"')).scenario,
-               {"flow.shear_rate": [100.0]}, ("survival_at_wall", "survival_at_end"), bond="fimh_mannose",
+               {"flow.shear_rate_1_s": [100.0]}, ("survival_at_wall", "survival_at_end"), bond="fimh_mannose",
                parallel=False)
     assert np.isnan(ds["survival_at_wall"].values[0]) and ds["survival_at_end"].values[0] == tr.survival_at_end
 
@@ -339,7 +339,7 @@ def _damage(store: Path, how: str):
 @pytest.mark.parametrize("how", ["missing_variable", "wrong_length", "out_of_range", "tampered"])
 def test_a_damaged_batch_is_set_aside_and_recomputed_in_one_resume(folder, how):
     base = sf.loads(case(bond="")).scenario
-    axes = {"flow.shear_rate": [300.0, 900.0, 1500.0, 2100.0]}
+    axes = {"flow.shear_rate_1_s": [300.0, 900.0, 1500.0, 2100.0]}
     ref = sweep(base, axes, ("peak_tension",), parallel=False)
     store = folder / "store"
     sweep(base, axes, ("peak_tension",), parallel=False, store=store, batch_size=2)

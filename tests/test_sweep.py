@@ -28,7 +28,7 @@ runner = CliRunner()
 
 BASE = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate="1000 1/s")
 RATES = [300.0, 700.0, 1100.0, 1500.0, 1900.0, 2300.0]
-AXES = {"flow.shear_rate": RATES, "variant": ["full", "stokes"]}
+AXES = {"shear_rate": [f"{s:g} 1/s" for s in RATES], "variant": ["full", "stokes"]}  # the names for people
 KEEP = ("peak_tension", "survival_at_wall", "time_to_wall", "stop_reason", "end_time")
 BOND = "papg_galabiose"
 
@@ -72,7 +72,8 @@ def reference():
 
 
 def assert_same(ds, ref):
-    assert ds["peak_tension"].dims == ("flow.shear_rate_1_s", "variant")
+    assert ds["peak_tension"].dims == ("shear_rate", "variant")
+    assert ds["shear_rate"].values.tolist() == RATES and ds["shear_rate"].attrs["units"] == "1/s"
     for k, v in ref.items():
         got = ds[k].values
         if k == "stop_reason":
@@ -93,16 +94,18 @@ def stored_points(store: Path) -> np.ndarray:
 def test_axis_names_units_and_ranges():
     plan = plan_sweep(BASE, {
         "shear_rate": {"start": "100 1/s", "stop": "2.5 kHz", "num": 3},
-        "cell.radius": ["1.5 um", 2e-6],
+        "cell.radius": ["1.5 um", "2 um"],
         "tether.length_m": {"start": "3 um", "stop": "4 um", "step": "0.5 um"},
         "forces.lift": [True, False],
         "numerics.steps_per_shear_time": [200, 400],
         "forces.variant": ["full"],
     }, bond=BOND)
-    assert plan.dims == ("flow.shear_rate_1_s", "cell.radius_m", "tether.length_m", "forces.lift",
-                         "numerics.steps_per_shear_time", "variant")
+    assert plan.dims == ("shear_rate", "radius", "tether_length", "lift", "steps_per_shear_time", "variant")
     assert plan.axes[0].values == (100.0, 1300.0, 2500.0) and plan.axes[0].units == "1/s"
     assert plan.axes[1].values == (1.5e-6, 2e-6) and plan.axes[1].units == "m"
+    # the result's coordinates are in the display units: radius in um (1.5e-6 m * 1e6), shear rate in 1/s
+    assert plan.axes[1].coord.tolist() == [1.5, 2.0] and plan.axes[1].coord_units == "um"
+    assert plan.axes[0].coord.tolist() == [100.0, 1300.0, 2500.0] and plan.axes[0].coord_units == "1/s"
     assert plan.axes[2].values == pytest.approx((3e-6, 3.5e-6, 4e-6), rel=1e-15)
     assert plan.shape == (3, 2, 3, 2, 2, 1) and plan.size == 72
     assert plan.keep == ("peak_tension", "survival_at_wall", "time_to_wall", "stop_reason")
@@ -117,14 +120,17 @@ def test_axis_names_units_and_ranges():
     ({"radius": ["1.5 s"]}, None, None, "wrong dimension"),
     ({"radius": "1 um"}, None, None, "not a list"),
     ({"radius": []}, None, None, "no values"),
-    ({"radius": [1e-6, 1e-6]}, None, None, "repeats a value"),
-    ({"radius": [1e-6], "cell.radius_m": [2e-6]}, None, None, "repeats"),
-    ({"tether.stiffness": ["200 pN/um"]}, None, None, "has no stiffness_n_per_m"),
+    ({"radius": ["1 um", "1 um"]}, None, None, "repeats a value"),
+    ({"radius": ["1 um"], "cell.radius_m": [2e-6]}, None, None, "repeats"),
+    ({"radius": [1.5]}, None, None, r"radius\[0\] = 1.5 has no unit: .* '1.5 um', or name the axis 'cell.radius_m'"),
+    ({"shear_rate": {"start": 100, "stop": 200, "num": 2}}, None, None, "has no unit"),
+    ({"tether.stiffness": ["200 pN/um"]}, None, None, "'stiffness': a stiff tether has no stiffness_n_per_m"),
+    ({"tether_radius": ["1 um"]}, None, None, r"not a scenario parameter: use one of: .*radius \(um\), rod_rise"),
     ({"variant": ["fast"]}, None, None, "not one of"),
     ({"bond": ["velcro"]}, None, None, "not one of"),
     ({"radius": {"start": 1, "stop": 2}}, None, None, "not a range"),
-    ({"radius": [1e-6]}, ("peak",), None, "not one of"),
-    ({"radius": [1e-6]}, ("survival_at_wall",), None, "needs a bond"),
+    ({"cell.radius_m": [1e-6]}, ("peak",), None, "not one of"),
+    ({"radius_m": [1e-6]}, ("survival_at_wall",), None, "needs a bond"),
 ])
 def test_bad_plans_raise_naming_the_problem(axes, keep, bond, match):
     with pytest.raises(ParameterError, match=match):
@@ -135,13 +141,14 @@ def test_serial_sweep_equals_a_bare_loop(reference):
     ds = sweep(BASE, AXES, KEEP, BOND, parallel=False, batch_size=5)
     assert_same(ds, reference)
     assert ds.attrs["points_computed"] == 12 and ds.attrs["points_failed"] == 0
-    assert ds["flow.shear_rate_1_s"].attrs["units"] == "1/s" and ds["peak_tension"].attrs["units"] == "N"
+    assert ds["shear_rate"].attrs["units"] == "1/s" and ds["peak_tension"].attrs["units"] == "N"
+    assert ds["shear_rate"].attrs["parameter"] == "flow.shear_rate_1_s"
     assert tf.Scenario.from_dict(json.loads(ds.attrs["base_scenario_json"])) == BASE
     assert ds.attrs["tetherflow_version"] == tf.__version__
 
 
 def test_bond_and_tether_kind_axes():
-    ds = sweep(BASE, {"bond": ["papg_galabiose", "fimh_mannose"], "tether.kind": ["stiff", "hookean"]},
+    ds = sweep(BASE, {"bond": ["papg_galabiose", "fimh_mannose"], "tether_kind": ["stiff", "hookean"]},
                ("survival_at_wall", "peak_tension"), parallel=False)
     assert ds["bond"].values.tolist() == ["papg_galabiose", "fimh_mannose"]
     for bname in ("papg_galabiose", "fimh_mannose"):
@@ -150,26 +157,26 @@ def test_bond_and_tether_kind_axes():
             # the survival carried along every step equals the survival along the recorded history (every step
             # is recorded here) to round-off
             s = bond_preset(bname).survival(traj.t, np.maximum(traj.tension, 0))[-1]
-            got = ds["survival_at_wall"].sel(bond=bname, **{"tether.kind": kind}).item()
+            got = ds["survival_at_wall"].sel(bond=bname, tether_kind=kind).item()
             assert got == traj.survival_at_wall
             assert got == pytest.approx(s, rel=1e-10, abs=1e-300)
 
 
 def test_trajectory_is_kept_padded():
-    ds = sweep(BASE, {"flow.shear_rate": [500.0, 2000.0]}, ("trajectory", "peak_tension"), parallel=False)
+    ds = sweep(BASE, {"shear_rate_1_s": [500.0, 2000.0]}, ("trajectory", "peak_tension"), parallel=False)
     for s in (500.0, 2000.0):
         traj = tf.simulate(BASE.replace(flow=tf.Flow(s)))
-        pt = ds.sel({"flow.shear_rate_1_s": s})
+        pt = ds.sel(shear_rate=s)
         n = int(pt["trajectory_length"])
         assert n == traj.t.size
         assert np.array_equal(pt["trajectory_time"].values[:n], traj.t)
         assert np.array_equal(pt["trajectory_tension"].values[:n], traj.tension)
         assert np.isnan(pt["trajectory_tension"].values[n:]).all()
-    assert ds["trajectory_tension"].dims == ("flow.shear_rate_1_s", "sample")
+    assert ds["trajectory_tension"].dims == ("shear_rate", "sample")
 
 
 def test_stochastic_quantities_follow_the_per_point_seed():
-    axes = {"flow.shear_rate": [300.0, 700.0, 1100.0], "variant": ["full", "stokes"]}
+    axes = {"flow.shear_rate_1_s": [300.0, 700.0, 1100.0], "variant": ["full", "stokes"]}
     keep = ("survival_sampled", "rupture_time")
     a = sweep(BASE, axes, keep, BOND, parallel=False, batch_size=1, seed=7, n_samples=200)
     b = sweep(BASE, axes, keep, BOND, parallel=False, batch_size=4, seed=7, n_samples=200)
@@ -200,9 +207,9 @@ def test_failing_point_is_recorded_and_the_rest_finish():
 
 
 def test_a_bad_axis_value_is_refused_before_any_point_runs():
-    with pytest.raises(ParameterError, match=r"axis 'flow.shear_rate_1_s' value -5 1/s: flow.shear_rate_1_s = -5"):
-        plan_sweep(BASE, {"flow.shear_rate": [100.0, -5.0]})
-    with pytest.raises(ParameterError, match=r"axis 'tether.length_m' value 2e-07 m: .* inside the stop height"):
+    with pytest.raises(ParameterError, match=r"axis 'shear_rate' value -5 1/s: flow.shear_rate_1_s = -5"):
+        plan_sweep(BASE, {"flow.shear_rate_1_s": [100.0, -5.0]})
+    with pytest.raises(ParameterError, match=r"axis 'tether_length' value 0.2 um: .* inside the stop height"):
         plan_sweep(BASE, {"tether.length": ["0.2 um", "3 um"]})
     with pytest.raises(ParameterError, match=r"value 1e\+07: numerics: this run could take .* numerics.max_steps"):
         plan_sweep(BASE, {"numerics.max_shear_times": [60.0, 1e7]})
@@ -219,7 +226,7 @@ def test_output_netcdf_is_written_and_the_implicit_store_removed(tmp_path, refer
         back.load()
     assert_same(back, reference)
     assert back.attrs["spec_sha256"] == ds.attrs["spec_sha256"]
-    assert back["flow.shear_rate_1_s"].attrs["units"] == "1/s"
+    assert back["shear_rate"].attrs["units"] == "1/s"
 
 
 def test_output_zarr(tmp_path, reference):
@@ -295,7 +302,7 @@ def test_killing_a_worker_mid_sweep_still_completes(cluster):
         killed["addr"], killed["tasks"] = victim, len(busy[victim])
         os.kill(nanny.process.pid, signal.SIGKILL)  # the worker process dies at once, its batch unfinished
 
-    ds = sweep(slow, {"flow.shear_rate": rates, "variant": ["full", "stokes"]}, KEEP, BOND, client=client,
+    ds = sweep(slow, {"flow.shear_rate_1_s": rates, "variant": ["full", "stokes"]}, KEEP, BOND, client=client,
                batch_size=3, on_batch=kill_once)
     assert killed["tasks"] >= 1  # the worker died with work in flight
     assert ds.attrs["points_computed"] == 24 and (ds["status"].values == "ok").all()
@@ -412,7 +419,7 @@ def test_cli_sweep_on_the_cluster_and_resume(cluster, tmp_path, monkeypatch, ref
     summary = json.loads(res.stdout)
     assert summary["points_total"] == 12 and summary["points_failed"] == 0
     assert summary["points_from_store"] >= 4 and summary["points_computed"] == 12 - summary["points_from_store"]
-    assert summary["dims"] == {"flow.shear_rate_1_s": 6, "variant": 2}
+    assert summary["dims"] == {"shear_rate": 6, "variant": 2}
     assert sorted(os.listdir()) == ["grid.toml", "out.nc"]
     with xr.open_dataset("out.nc", engine="h5netcdf") as ds:
         assert_same(ds.load(), reference)
@@ -458,7 +465,7 @@ def test_cli_serial_text_output_reports_failed_points(tmp_path, monkeypatch):
     Path("grid.toml").write_text(toml)
     res = runner.invoke(app, ["sweep", "grid.toml", "--serial"])
     assert res.exit_code == 0, res.output
-    assert ("wrote grid.nc: 4 points over flow.shear_rate_1_s (2) x tether.length_m (2) x tether.length_to (1); "
+    assert ("wrote grid.nc: 4 points over shear_rate (2) x tether_length (2) x length_to (1); "
             "4 computed") in res.stdout
     assert "2 failed" in res.stdout and res.stderr.count("warning: point") == 2
     assert "tether.length_m = 5e-07" in res.stderr

@@ -146,14 +146,24 @@ def legend_below(ax, ncol: int = 3, handles=None, labels=None):
     return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=ncol, borderaxespad=0.0, **kw)
 
 
+#: Footer text: font size (points) and line height (times the font size).
+FOOTER_POINTS = 6.5
+_FOOTER_LINE = 1.4
+
+
 def footer(fig, lines) -> None:
-    """Notes (provenance tags, warnings) as small grey text under the panels, with room kept for them."""
+    """Notes (provenance tags, warnings) as small grey text under everything else: the layout keeps the room the
+    lines need (long ones wrap), so a legend outside the axes never runs into them."""
     lines = [s for s in lines if s]
     if not lines:
         return
-    text = "\n".join(lines)
-    fig.text(0.5, 0.004, text, ha="center", va="bottom", fontsize=6.5, color="0.3", wrap=True)
-    fig.get_layout_engine().set(rect=(0, 0.012 + 0.022 * len(lines), 1, 1 - 0.012 - 0.022 * len(lines)))
+    width_pt = fig.get_figwidth() * 72 * 0.96
+    per_line = max(20, int(width_pt / (0.56 * FOOTER_POINTS)))  # characters per line (DejaVu Sans, average)
+    n = sum(-(-len(s) // per_line) for s in lines)
+    height = (n * FOOTER_POINTS * _FOOTER_LINE + 6) / (72 * fig.get_figheight())  # figure fraction
+    fig.text(0.5, 0.004, "\n".join(lines), ha="center", va="bottom", fontsize=FOOTER_POINTS, color="0.3",
+             wrap=True)
+    fig.get_layout_engine().set(rect=(0, height, 1, 1 - height))
 
 
 def image_metadata(description, title: str = "") -> dict:

@@ -11,6 +11,7 @@ import typer
 from .._io import check_output
 from .._version import __version__
 from ..engine import simulate as run_scenario
+from ..plotting import check_figure_output
 from ..presets import force_model, scenario
 from ..reproduce.figures import FIGURE_NUMBERS, figure_data, plot_figure
 from ..reproduce.tables import compute_table, format_table
@@ -117,18 +118,21 @@ def figure(
     number: int = typer.Argument(..., help="Which figure of the paper: 2, 3 (tether force vs time), 4 (survival vs "
                                  "time) or 5 (survival at the wall vs shear rate)."),
     preset: str = typer.Option("zakrisson2015", "--preset", help="Force-model preset: zakrisson2015 or exact."),
-    output: Path = typer.Option(None, "-o", "--output", help="PNG file to write (default figure{N}.png here)."),
-    pdf: bool = typer.Option(False, "--pdf", metavar="", help="Also write a PDF beside the PNG."),
+    output: Path = typer.Option(None, "-o", "--output", help="Image to write: .png, .pdf or .svg, by the extension "
+                                "(default figure{N}.png here)."),
+    pdf: bool = typer.Option(False, "--pdf", metavar="", help="Also write a PDF beside the PNG or SVG."),
     as_json: bool = typer.Option(False, "--json", metavar="", help="Also print the figure's data as one JSON object."),
 ):
-    """Draw one of the paper's Figures 2-5 (PNG, optionally PDF; --json prints the data too).
+    """Draw one of the paper's Figures 2-5 (PNG, PDF or SVG by the extension of -o; --json prints the data too).
 
-    Example: tetherflow figure 4 --output fig4.png --pdf
+    The file records the tetherflow version, the preset and every panel's parameters in its metadata.
+
+    Examples: tetherflow figure 4 --output fig4.png --pdf; tetherflow figure 2 -o fig2.svg
     """
     if number not in FIGURE_NUMBERS:
         raise ParameterError(f"number = {number} is not one of: {', '.join(map(str, FIGURE_NUMBERS))}")
     force_model(preset)
-    out = check_output(Path(f"figure{number}.png") if output is None else output, ".png", "--output")
+    out, _ = check_figure_output(Path(f"figure{number}.png") if output is None else output, "--output")
     data = figure_data(number, preset, progress=progress_wanted() and not as_json)
     written = plot_figure(number, out, pdf=pdf, preset=preset, data=data)
     if as_json:

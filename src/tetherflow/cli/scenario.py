@@ -19,7 +19,6 @@ from ..plotting import PANELS, check_figure_output, plot_run, plot_runs
 from ..presets import DEFAULT_PRESET, FORCE_PRESETS, PRESET_DOCS
 from ..run import Run, run_file
 from ..scenario import VARIANTS
-from ..sweep.view import is_sweep_result, open_sweep, plot_sweep, sweep_info_lines, sweep_summary
 from ..scenario_file import (
     BOND_COMMON_KEYS,
     BOND_KEYS,
@@ -28,6 +27,7 @@ from ..scenario_file import (
     load,
     write_example,
 )
+from ..sweep.view import is_sweep_result, open_sweep, plot_sweep, sweep_info_lines, sweep_summary
 from ..tethers import REGISTRY
 from ..validation import ParameterError, check_choice
 from ._app import app

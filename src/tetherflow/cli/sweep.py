@@ -83,6 +83,15 @@ def sweep_command(
     except RuntimeError as e:
         fail(f"{e}; the finished batches are in {str(store_path)!r} (--resume continues)", EXIT_IO)
     a = ds.attrs
+    if a.get("already_finished"):
+        if as_json:
+            typer.echo(json.dumps({"output": str(out), "already_finished": True, "points_total": a["points_total"],
+                                   "points_computed": 0, "points_failed": a["points_failed"],
+                                   "spec_sha256": a["spec_sha256"]}))
+        else:
+            typer.echo(f"nothing to resume: {out} already holds this sweep, finished ({a['points_total']} points, "
+                       f"spec sha256 {a['spec_sha256'][:12]}); nothing computed (tetherflow info {out})")
+        return
     summary = {
         "output": str(out),
         "dims": {d: int(n) for d, n in zip(plan.dims, plan.shape, strict=True)},

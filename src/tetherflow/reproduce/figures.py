@@ -8,7 +8,9 @@
   (100-2500 1/s), B catch + type 1 pilus (100-8000 1/s).
 
 :func:`figure_data` returns a JSON-ready dict (plain floats and lists); :func:`plot_figure` draws it with
-matplotlib (Agg, no pyplot state) and writes the PNG (and a PDF beside it) atomically.
+matplotlib (Agg, no pyplot state) in the style shared with ``tetherflow plot`` (:func:`tetherflow.plotting.style`)
+and writes it atomically as PNG, PDF or SVG, by the file's extension (and optionally a PDF beside it), with the
+version, the figure, the preset and every panel's parameters in the file's metadata.
 
 The force on the bond is the tether tension clipped at zero: a compressed stiff tether (a few samples at t = 0 under
 the cell's weight) pushes on the cell, not on the bond. The bond parameters are [recalled] (PapG) or [synthetic]
@@ -30,6 +32,7 @@ from .._util import plain as _plain
 from .._version import __version__
 from ..bonds import bond_preset
 from ..engine import simulate
+from ..plotting import axis_label, check_figure_output, footer, new_figure, style
 from ..presets import DEFAULT_PRESET, force_model, scenario
 from ..scenario import VARIANTS, Numerics
 from ..sweep import sweep
@@ -103,7 +106,7 @@ FIGURE5_STYLES = {
 }
 
 BOND_LABELS = {"papg_galabiose": "PapG-galabiose slip bond", "fimh_mannose": "FimH-mannose catch bond"}
-TETHER_LABELS = {"stiff": "stiff tether", "hookean": "Hookean tether 200 pN/um", "helix": "type 1 pilus"}
+TETHER_LABELS = {"stiff": "stiff tether", "hookean": "Hookean tether 200 pN/µm", "helix": "type 1 pilus"}
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -445,26 +448,21 @@ def figure_data(
 # ---------------------------------------------------------------------------------------------------------------
 
 
-def _new_figure(width, height):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # (imported here: matplotlib takes ~0.3 s)
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), dpi=150)
-    FigureCanvasAgg(fig)
-    return fig
-
-
 def _panel_letter(ax, letter):
     ax.text(-0.13, 1.04, letter, transform=ax.transAxes, fontsize=14, fontweight="bold", va="bottom", ha="left")
 
 
 def _um(x_m):
-    return f"{x_m * 1e6:g} um"
+    return f"{x_m * 1e6:g} µm"
+
+
+_SUPERSCRIPTS = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
 
 def _rate(s):
+    """A shear rate as the paper prints it (10⁴ for 10000), without its unit."""
     if s >= 1e4 and math.log10(s).is_integer():
-        return f"$10^{{{int(math.log10(s))}}}$"
+        return "10" + str(int(math.log10(s))).translate(_SUPERSCRIPTS)
     return f"{s:g}"
 
 
@@ -480,18 +478,16 @@ def _draw_force(fig, data):
             ax.annotate(f"peak of full run\n{p['peak_time_s'] * 1e3:.3g} ms", xy=(p["peak_time_s"] * 1e3, 0.02),
                         xycoords=("data", "axes fraction"), xytext=(4, 0), textcoords="offset points",
                         fontsize=7, color="0.4", ha="left", va="bottom")
-        ax.set_xlabel("time (ms)")
-        ax.set_ylabel("tether force (pN)")
-        ax.set_title(f"S = {_rate(p['shear_rate_1_s'])} 1/s, r = {_um(p['radius_m'])}, L = {_um(p['tether_length_m'])}"
-                     " (stiff)", fontsize=9)
+        ax.set_xlabel(axis_label("time", "ms"))
+        ax.set_ylabel(axis_label("tether force", "pN"))
+        ax.set_title(f"S = {_rate(p['shear_rate_1_s'])} s⁻¹, r = {_um(p['radius_m'])}, L = {_um(p['tether_length_m'])}"
+                     " (stiff)")
         ax.set_xlim(left=0)
         ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.25)
         _panel_letter(ax, p["panel"])
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle(f"Figure {data['figure']}: force on the tether and anchor (preset {data['preset']})", fontsize=10)
-    fig.tight_layout(rect=(0, 0.1, 1, 0.97))
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
+    fig.suptitle(f"Figure {data['figure']}: force on the tether and anchor (preset {data['preset']})")
 
 
 def _survival_title(p) -> str:
@@ -530,7 +526,6 @@ def _zoom_inset(ax, p, lowest):
     ins.tick_params(labelsize=6.5)
     ins.ticklabel_format(axis="y", useOffset=False)
     ins.set_title(f"zoom: all curves stay above {math.floor(lowest * 1000) / 1000:g}", fontsize=7)
-    ins.grid(alpha=0.25)
 
 
 def _draw_figure4(fig, data):
@@ -544,11 +539,10 @@ def _draw_figure4(fig, data):
                     zorder=st.get("zorder", 3))
             ax.plot(t[-1:], y[-1:], marker="o" if c["reached_wall"] else "x", ms=5, color=st["color"],
                     zorder=6, ls="none")
-        ax.set_xlabel("time (ms)")
+        ax.set_xlabel(axis_label("time", "ms"))
         ax.set_ylabel("survival probability")
         ax.set_ylim(-0.03, 1.05)
         ax.set_xlim(left=0)
-        ax.grid(alpha=0.25)
         ax.set_title(_survival_title(p), fontsize=8)
         _panel_letter(ax, p["panel"])
         lowest = min(min(c["survival"]) for c in p["curves"])
@@ -562,14 +556,11 @@ def _draw_figure4(fig, data):
     if any(not c["reached_wall"] for p in data["panels"] for c in p["curves"]):
         handles.append(Line2D([], [], marker="x", color="0.3", ls="none", ms=5))
         labels.append("time limit, wall not reached")
-    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.025))
+    fig.legend(handles, labels, loc="outside lower center", ncol=5, fontsize=8)
     p0 = data["panels"][0]
-    fig.suptitle(f"Figure 4: bond survival, S = {p0['shear_rate_1_s']:g} 1/s, r = {_um(p0['radius_m'])}, "
-                 f"L = {_um(p0['tether_length_m'])} (preset {data['preset']})", fontsize=10)
-    note = _provenance_note(data)
-    if note:
-        fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=6.5, color="0.3", wrap=True)
-    fig.tight_layout(rect=(0, 0.1, 1, 0.97))
+    fig.suptitle(f"Figure 4: bond survival, S = {p0['shear_rate_1_s']:g} s⁻¹, r = {_um(p0['radius_m'])}, "
+                 f"L = {_um(p0['tether_length_m'])} (preset {data['preset']})")
+    footer(fig, [_provenance_note(data)])
 
 
 def _draw_figure5(fig, data):
@@ -585,15 +576,14 @@ def _draw_figure5(fig, data):
                 ax.plot(s[miss], y[miss], marker="x", ls="none", color=st["color"], ms=5)
             if c["s50_shear_rate"] is not None:
                 ax.plot([c["s50_shear_rate"]], [0.5], marker="o", ms=4, color=st["color"], ls="none")
-        ax.set_xlabel("shear rate (1/s)")
+        ax.set_xlabel(axis_label("shear rate", "1/s"))
         ax.set_ylabel("survival probability at the wall")
         ax.set_ylim(-0.03, 1.05)
         lo, hi = p["shear_rate_range"]
         ax.set_xlim(0, hi * 1.02)
-        ax.grid(alpha=0.25)
         ax.set_title(_survival_title(p), fontsize=8)
-        s50 = "; ".join(f"{c['model']}: S50 = "
-                        + ("none" if c["s50_shear_rate"] is None else f"{c['s50_shear_rate']:.0f} 1/s")
+        s50 = "; ".join(f"{c['model']}: S₅₀ = "
+                        + ("none" if c["s50_shear_rate"] is None else f"{c['s50_shear_rate']:.0f} s⁻¹")
                         for c in p["curves"])
         ax.text(0.03, 0.04, s50.replace("; ", "\n"), transform=ax.transAxes, ha="left", va="bottom", fontsize=7,
                 bbox={"boxstyle": "round", "fc": "white", "ec": "0.7", "alpha": 0.9})
@@ -601,27 +591,30 @@ def _draw_figure5(fig, data):
             ax.text(0.03, 0.2, "x: wall not reached, survival at the time limit", transform=ax.transAxes,
                     ha="left", va="bottom", fontsize=6.5, color="0.3")
         _panel_letter(ax, p["panel"])
-        ax.legend(loc="center left", fontsize=8, frameon=False)
+    from matplotlib.lines import Line2D  # (imported here: matplotlib takes ~0.3 s)
+
+    handles, labels = axes[0].get_legend_handles_labels()
+    handles.append(Line2D([], [], marker="o", color="0.3", ls="none", ms=4))
+    labels.append("S₅₀: survival 0.5 (interpolated)")
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle(f"Figure 5: survival when the cell reaches the wall, r = {_um(SURVIVAL_RADIUS_M)}, "
-                 f"L = {_um(SURVIVAL_LENGTH_M)} (preset {data['preset']})", fontsize=10)
-    note = _provenance_note(data)
-    if note:
-        fig.text(0.5, 0.005, note, ha="center", va="bottom", fontsize=6.5, color="0.3", wrap=True)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.96))
+                 f"L = {_um(SURVIVAL_LENGTH_M)} (preset {data['preset']})")
+    footer(fig, [_provenance_note(data)])
 
 
 def draw_figure(data: dict):
     """A matplotlib ``Figure`` (Agg canvas, no pyplot) drawn from :func:`figure_data`'s output."""
     n = _check_number(data.get("figure"))
-    if n in FORCE_CASES:
-        fig = _new_figure(11, 4.8)
-        _draw_force(fig, data)
-    elif n == 4:
-        fig = _new_figure(10, 8.6)
-        _draw_figure4(fig, data)
-    else:
-        fig = _new_figure(11, 4.8)
-        _draw_figure5(fig, data)
+    with style():
+        if n in FORCE_CASES:
+            fig = new_figure(11, 4.8, dpi=150)
+            _draw_force(fig, data)
+        elif n == 4:
+            fig = new_figure(10, 8.6, dpi=150)
+            _draw_figure4(fig, data)
+        else:
+            fig = new_figure(11, 4.8, dpi=150)
+            _draw_figure5(fig, data)
     return fig
 
 
@@ -634,28 +627,28 @@ def figure_metadata(data: dict) -> dict:
 
 def plot_figure(
     number: int,
-    path_png,
+    path,
     pdf: bool = False,
     preset: str = DEFAULT_PRESET,
     *,
     data: dict | None = None,
     **opts,
 ) -> list[Path]:
-    """Draw Figure ``number`` and write it to ``path_png`` (and ``<stem>.pdf`` beside it with ``pdf=True``).
+    """Draw Figure ``number`` and write it to ``path``: PNG, PDF or SVG by the extension (anything else is refused
+    before work starts); ``pdf=True`` also writes ``<stem>.pdf`` beside a PNG or SVG.
 
     ``data`` is a :func:`figure_data` result to draw (computed here from ``preset`` and ``**opts`` when None).
-    Files are written atomically. Returns the paths written.
+    Files are written atomically, all or none, with :func:`figure_metadata` in them. Returns the paths written.
     """
     number = _check_number(number)
-    path = Path(path_png)
-    if not path.parent.is_dir():
-        raise ParameterError(f"output = {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    path, fmt = check_figure_output(path, "output")
     if data is None:
         data = figure_data(number, preset, **opts)
     elif data.get("figure") != number:
         raise ParameterError(f"data is for figure {data.get('figure')!r}, not figure {number}")
     fig = draw_figure(data)
-    targets = [(path, "png")]
-    if pdf:
+    targets = [(path, fmt)]
+    if pdf and fmt != "pdf":
         targets.append((path.with_suffix(".pdf"), "pdf"))
-    return save_figure(fig, targets, figure_metadata(data))
+    with style():
+        return save_figure(fig, targets, figure_metadata(data))

@@ -135,12 +135,18 @@ def _interrupts():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    state = {"hit": False}
+    state = {"hit": False, "defer": False}
     old = signal.getsignal(signal.SIGINT)
+    main_pid = os.getpid()
 
     def handler(signum, frame):
+        # Ctrl-C reaches the whole process group, worker processes forked from here included (they inherit this
+        # handler): they leave the stopping to this process, so no worker prints a KeyboardInterrupt traceback
+        if os.getpid() != main_pid:
+            return
         state["hit"] = True
-        raise KeyboardInterrupt
+        if not state["defer"]:  # (while the cluster starts, only remembered: see _dask_client)
+            raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, handler)
     _INTERRUPT["state"] = state
@@ -192,10 +198,17 @@ def _dask_client(client, scheduler, workers):
                                              else os.cpu_count() or 1)
     cluster = c = None
     try:
-        with dask.config.set({"distributed.worker.multiprocessing-method": _START_METHOD}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                   silence_logs=logging.CRITICAL)
-        c = Client(cluster)
+        st = _INTERRUPT["state"]
+        if st is not None:  # a Ctrl-C while Dask starts is remembered, and acted on once it has started
+            st["defer"] = True
+        try:
+            with dask.config.set({"distributed.worker.multiprocessing-method": _START_METHOD}):
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       silence_logs=logging.CRITICAL)
+            c = Client(cluster)
+        finally:
+            if st is not None:
+                st["defer"] = False
         _check_interrupt()
         yield c, f"dask local cluster ({n} worker processes)"
     except RuntimeError as e:
@@ -319,6 +332,10 @@ def run_plan(plan: SweepPlan, *, client=None, scheduler=None, workers=None, para
     if batch_size is not None:
         batch_size = check_int("batch_size", batch_size, ge=1, le=10**7)
     implicit = store is None and out is not None
+    if resume:
+        done = _finished_output(plan, out, store)
+        if done is not None:
+            return done
     if store is None and out is None:
         st = MemoryStore()
     else:
@@ -333,6 +350,27 @@ def run_plan(plan: SweepPlan, *, client=None, scheduler=None, workers=None, para
         st.close()
     if implicit:
         st.remove()
+    return ds
+
+
+def _finished_output(plan: SweepPlan, out, store):
+    """With ``resume``: the result already written to ``out`` when it holds this very sweep, finished (same spec
+    sha256, no killed point) and no store is left to continue; else None. Nothing is computed or rewritten then;
+    the Dataset returned carries ``already_finished = 1`` and ``points_computed = 0``."""
+    if out is None or not out.exists():
+        return None
+    st = Path(store) if store is not None else out.with_name(out.name + ".parts")
+    if st.exists() and any((st / "batches").glob("*.npz")):
+        return None  # a store to continue from: the ordinary resume
+    from .view import open_sweep  # (imported here: view imports plotting helpers only when drawing)
+
+    try:
+        ds = open_sweep(out)
+    except ParameterError:
+        return None
+    if ds.attrs.get("spec_sha256") != plan.sha256 or np.any(np.asarray(ds["status"].values) == "killed"):
+        return None
+    ds.attrs.update({"points_computed": 0, "points_from_store": int(plan.size), "already_finished": 1})
     return ds
 
 

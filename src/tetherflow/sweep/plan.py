@@ -22,7 +22,7 @@ from ..run import bond_force
 from ..scenario import Scenario
 from ..tethers import TETHER_KINDS
 from ..validation import ParameterError, check_choice, check_int
-from .axes import Axis, _resolve, human_name, make_axis
+from .axes import _resolve, human_name, make_axis
 
 #: Quantities kept per point by default (those needing a bond are left out when there is none).
 DEFAULT_KEEP = ("peak_tension", "survival_at_wall", "time_to_wall", "stop_reason")
