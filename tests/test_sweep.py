@@ -471,3 +471,216 @@ def test_cli_serial_text_output_reports_failed_points(tmp_path, monkeypatch):
     assert "tether.length_m = 5e-07" in res.stderr
     with xr.open_dataset("grid.nc", engine="h5netcdf") as ds:
         assert ds["status"].values.tolist() == [[["error"], ["ok"]], [["error"], ["ok"]]]
+
+
+# --- names for people, looking at a sweep (issue 13, item 4) -------------------------------------------------------
+
+
+def test_names_for_people_old_paths_and_short_paths_are_the_same_sweep():
+    by_name = plan_sweep(BASE, {"shear_rate": ["300 1/s", "700 1/s"], "radius": ["1 um", "1.5 um"],
+                                "tether_kind": ["stiff", "helix"]})
+    by_path = plan_sweep(BASE, {"flow.shear_rate_1_s": [300.0, 700.0], "cell.radius": ["1 um", "1.5 um"],
+                                "tether.kind": ["stiff", "helix"]})
+    assert by_name.sha256 == by_path.sha256  # the same numbers: a store of either resumes the other
+    assert by_name.dims == by_path.dims == ("shear_rate", "radius", "tether_kind")
+    assert [a.name for a in by_name.axes] == ["flow.shear_rate_1_s", "cell.radius_m", "tether.kind"]
+
+
+SMALL_TOML = BASE_TOML + """
+[base.bond]
+preset = "papg_galabiose"
+
+[axes]
+shear_rate = ["500 1/s", "1500 1/s", "2500 1/s"]
+radius = ["1 um", "1.5 um"]
+"""
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """A real small sweep written by the CLI (names for people in the file): 3 shear rates x 2 radii."""
+    folder = tmp_path_factory.mktemp("small")
+    (folder / "grid.toml").write_text('keep = ["peak_tension", "survival_at_wall", "n_warnings"]\n' + SMALL_TOML)
+    old = os.getcwd()
+    os.chdir(folder)
+    try:
+        res = runner.invoke(app, ["sweep", "grid.toml", "--serial"])
+    finally:
+        os.chdir(old)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(folder / "grid.nc", engine="h5netcdf") as ds:
+        ds.load()
+    return folder, ds
+
+
+def test_the_file_has_names_and_units_for_people(small):
+    _, ds = small
+    assert ds["peak_tension"].dims == ("shear_rate", "radius")
+    assert ds["radius"].values.tolist() == [1.0, 1.5] and ds["radius"].attrs["units"] == "um"
+    assert ds["shear_rate"].values.tolist() == [500.0, 1500.0, 2500.0] and ds["shear_rate"].attrs["units"] == "1/s"
+    assert ds["radius"].attrs["parameter"] == "cell.radius_m" and ds["radius"].attrs["si_units"] == "m"
+    # the coordinates select what the scenario says: r = 1.5 um at 1500 1/s is the plain simulate() of that case
+    traj = tf.simulate(BASE.replace(flow=tf.Flow(1500.0)))
+    assert ds["peak_tension"].sel(radius=1.5, shear_rate=1500.0).item() == traj.peak()[1]
+
+
+def test_info_of_a_sweep(small, monkeypatch):
+    folder, ds = small
+    monkeypatch.chdir(folder)
+    res = runner.invoke(app, ["info", "grid.nc"])
+    assert res.exit_code == 0, res.output
+    out = res.stdout
+    assert "axis          shear_rate [flow.shear_rate_1_s]: 3 values: 500, 1500, 2500 1/s" in out
+    assert "axis          radius [cell.radius_m]: 2 values: 1, 1.5 um" in out
+    assert "points        6: 6 ok, 0 invalid, 0 failed" in out
+    assert "quantity      peak_tension (N): largest tether tension of the run" in out
+    assert "bond          papg_galabiose [recalled]" in out and f"spec sha256   {ds.attrs['spec_sha256']}" in out
+    info = json.loads(runner.invoke(app, ["info", "grid.nc", "--json"]).stdout)
+    assert info["kind"] == "sweep" and [a["name"] for a in info["axes"]] == ["shear_rate", "radius"]
+    warned = int((ds["n_warnings"].values > 0).sum())
+    assert info["points_with_warnings"] == warned and info["counts"] == {"ok": 6, "invalid": 0, "error": 0,
+                                                                        "killed": 0}
+
+
+def test_info_counts_failed_points(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    # as in test_failing_point_is_recorded_and_the_rest_finish: exactly (0.5 um, centre) cannot start
+    Path("f.toml").write_text(BASE_TOML + '[axes]\ntether_length = ["0.5 um", "3 um"]\n'
+                              'length_to = ["surface", "centre"]\n')
+    assert runner.invoke(app, ["sweep", "f.toml", "--serial"]).exit_code == 0
+    res = runner.invoke(app, ["info", "f.nc"])
+    assert "points        4: 3 ok, 0 invalid, 1 failed" in res.stdout
+    assert "not ok        tether_length = 0.5, length_to = centre: error: ParameterError" in res.stdout
+
+
+def test_plot_of_a_sweep_lines_and_heat_map(small, monkeypatch):
+    from PIL import Image
+
+    from tetherflow.sweep.view import draw_sweep, open_sweep
+
+    folder, ds = small
+    monkeypatch.chdir(folder)
+    view = open_sweep(folder / "grid.nc")
+    # two numeric axes: a heat map whose cells are the survival at (radius, shear rate)
+    fig, ch = draw_sweep(view)
+    assert ch == {"x": "shear_rate", "color": "radius", "panel": None, "quantity": "survival_at_wall",
+                  "heatmap": True}
+    (mesh,) = fig.axes[0].collections  # (fig.axes[1] is the colour bar)
+    assert fig.axes[0].get_xlabel() == "shear rate (s⁻¹)" and fig.axes[0].get_ylabel() == "radius (µm)"
+    assert np.array_equal(np.asarray(mesh.get_array()).ravel(),
+                          ds["survival_at_wall"].transpose("radius", "shear_rate").values.ravel())
+    # --color named: a line per radius, the peak tension in pN
+    fig, ch = draw_sweep(view, color="radius", quantity="peak_tension")
+    assert not ch["heatmap"]
+    ax = next(a for a in fig.axes if a.get_lines())
+    assert ax.get_xlabel() == "shear rate (s⁻¹)" and ax.get_ylabel() == "peak tension (pN)"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == ["1 µm", "1.5 µm"]
+    for line, r in zip(ax.get_lines(), (1.0, 1.5), strict=True):
+        assert np.array_equal(line.get_xdata(), [500.0, 1500.0, 2500.0])
+        assert np.array_equal(line.get_ydata(), ds["peak_tension"].sel(radius=r).values * 1e12)
+    for args, name in ((["grid.nc"], "grid.png"), (["grid.nc", "--x", "radius", "--quantity", "peak_tension",
+                                                    "-o", "g.pdf"], "g.pdf")):
+        res = runner.invoke(app, ["plot", *args])
+        assert res.exit_code == 0, res.output
+        assert (folder / name).stat().st_size > 10_000
+    meta = Image.open(folder / "grid.png").text
+    assert meta["Software"] == f"tetherflow {tf.__version__}"
+    assert json.loads(meta["Description"])["spec_sha256"] == ds.attrs["spec_sha256"]
+    assert (folder / "g.pdf").read_bytes()[:5] == b"%PDF-"
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--quantity", "speed"], "--quantity = 'speed' is not one of: peak_tension, survival_at_wall, n_warnings"),
+    (["--x", "radius_m"], "--x = 'radius_m' is not an axis of the sweep: use one of: shear_rate, radius"),
+    (["--x", "radius", "--color", "radius"], "give two different axes"),
+    (["--panel", "path"], "--panel is for run results"),
+    (["--label", "A"], "--label is for run results"),
+])
+def test_bad_sweep_plot_options(small, monkeypatch, args, match):
+    folder, _ = small
+    monkeypatch.chdir(folder)
+    before = sorted(os.listdir())
+    res = runner.invoke(app, ["plot", "grid.nc", "-o", "bad.png", *args])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and match in lines[0], lines
+    assert sorted(os.listdir()) == before
+
+
+def test_a_sweep_file_of_0_1_is_read_with_todays_names(small, tmp_path, monkeypatch):
+    """0.1 wrote dimensions named by path with SI coordinates (cell.radius_m in metres)."""
+    from tetherflow.sweep.view import open_sweep
+
+    _, ds = small
+    old = ds.copy()
+    old = old.assign_coords(radius=("radius", ds["radius"].values * 1e-6, {"units": "m"}))
+    old = old.rename({"radius": "cell.radius_m", "shear_rate": "flow.shear_rate_1_s"})
+    old.attrs["dims"] = json.dumps(["flow.shear_rate_1_s", "cell.radius_m"])
+    old.to_netcdf(tmp_path / "old.nc", engine="h5netcdf")
+    back = open_sweep(tmp_path / "old.nc")
+    assert back["peak_tension"].dims == ("shear_rate", "radius")
+    assert back["radius"].values == pytest.approx([1.0, 1.5], rel=1e-15) and back["radius"].attrs["units"] == "um"
+    assert np.array_equal(back["peak_tension"].values, ds["peak_tension"].values)
+    monkeypatch.chdir(tmp_path)
+    res = runner.invoke(app, ["info", "old.nc"])
+    assert "dimensions renamed flow.shear_rate_1_s -> shear_rate, cell.radius_m -> radius" in res.stdout
+
+
+def test_resume_on_a_finished_sweep_says_so_and_computes_nothing(small, tmp_path, monkeypatch):
+    from tetherflow.sweep import driver
+
+    folder, _ = small
+    monkeypatch.chdir(tmp_path)
+    Path("grid.toml").write_text((folder / "grid.toml").read_text())
+    Path("grid.nc").write_bytes((folder / "grid.nc").read_bytes())
+    blob = Path("grid.nc").read_bytes()
+
+    def no_work(*a, **k):
+        raise AssertionError("a point was computed")
+
+    monkeypatch.setattr(driver, "run_batch", no_work)
+    res = runner.invoke(app, ["sweep", "grid.toml", "--serial", "--resume"])
+    assert res.exit_code == 0, res.output
+    assert res.stdout.startswith("nothing to resume: grid.nc already holds this sweep, finished (6 points")
+    assert "nothing computed" in res.stdout
+    assert Path("grid.nc").read_bytes() == blob and sorted(os.listdir()) == ["grid.nc", "grid.toml"]
+    summary = json.loads(runner.invoke(app, ["sweep", "grid.toml", "--serial", "--resume", "--json"]).stdout)
+    assert summary["already_finished"] and summary["points_computed"] == 0
+    # another sweep in the same output is not "finished": it is computed (here: refused by the stub)
+    Path("grid.toml").write_text(Path("grid.toml").read_text().replace('"2500 1/s"', '"2400 1/s"'))
+    with pytest.raises(AssertionError, match="a point was computed"):
+        runner.invoke(app, ["sweep", "grid.toml", "--serial", "--resume"], catch_exceptions=False)
+
+
+SLOW_TOML = BASE_TOML.replace("[base.tether]", "[base.numerics]\nsteps_per_shear_time = 2000\n[base.tether]") + """
+[axes]
+shear_rate = {start = "300 1/s", stop = "2300 1/s", num = 12}
+"""
+
+
+def test_ctrl_c_exits_130_with_one_line_and_no_traceback(tmp_path):
+    """Ctrl-C in a terminal sends SIGINT to the whole process group: the command and its Dask worker processes."""
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "slow.toml").write_text(SLOW_TOML)
+    src = str(Path(tf.__file__).resolve().parents[1])  # this checkout's tetherflow, whatever the cwd
+    env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
+    cmd = [sys.executable, "-c", "from tetherflow.cli import main; main()", "sweep", "slow.toml", "--workers", "1",
+           "--batch-size", "1"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            start_new_session=True)
+    batches = tmp_path / "slow.nc.parts" / "batches"
+    t0 = time.monotonic()
+    while not (batches.is_dir() and any(batches.glob("*.npz"))):  # the sweep is under way on Dask
+        assert proc.poll() is None and time.monotonic() - t0 < 240, proc.communicate()
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert lines == [f"error: interrupted: the finished batches are in '{Path('slow.nc.parts')}'; run again with "
+                     "--resume to compute only what is missing"], err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err and out == ""
+    assert not (tmp_path / "slow.nc").exists() and any(batches.glob("*.npz"))

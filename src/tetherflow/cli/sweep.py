@@ -85,9 +85,9 @@ def sweep_command(
     a = ds.attrs
     if a.get("already_finished"):
         if as_json:
-            typer.echo(json.dumps({"output": str(out), "already_finished": True, "points_total": a["points_total"],
-                                   "points_computed": 0, "points_failed": a["points_failed"],
-                                   "spec_sha256": a["spec_sha256"]}))
+            typer.echo(json.dumps({"output": str(out), "already_finished": True,
+                                   "points_total": int(a["points_total"]), "points_computed": 0,
+                                   "points_failed": int(a["points_failed"]), "spec_sha256": str(a["spec_sha256"])}))
         else:
             typer.echo(f"nothing to resume: {out} already holds this sweep, finished ({a['points_total']} points, "
                        f"spec sha256 {a['spec_sha256'][:12]}); nothing computed (tetherflow info {out})")
