@@ -323,7 +323,7 @@ def test_cli_figure_json_is_one_object(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("args", [["figure", "9"], ["figure", "2", "--preset", "paper"],
-                                  ["figure", "2", "--output", "x.svg"], ["figure", "2", "--output", "no/x.png"]])
+                                  ["figure", "2", "--output", "x.jpg"], ["figure", "2", "--output", "no/x.png"]])
 def test_cli_bad_figure_one_line_exit_2_no_file(tmp_path, monkeypatch, args):
     monkeypatch.chdir(tmp_path)
     res = runner.invoke(app, args)
@@ -332,3 +332,87 @@ def test_cli_bad_figure_one_line_exit_2_no_file(tmp_path, monkeypatch, args):
     assert len(lines) == 1 and lines[0].startswith("error: ")
     assert "Traceback" not in res.output
     assert list(tmp_path.iterdir()) == []
+
+
+# --- talk and paper output (issue 13, item 3): the format by the extension, metadata, symbols, legends ------------
+
+
+def _pdf_string(blob: bytes, key: bytes) -> str:
+    """The literal string after ``key`` in a PDF's document information (balanced parentheses, escapes undone)."""
+    i = blob.index(key + b" (") + len(key) + 2
+    out, depth = bytearray(), 1
+    while True:
+        c = blob[i]
+        if c == 0x5C:  # backslash: the next byte is literal
+            out.append(blob[i + 1])
+            i += 2
+            continue
+        depth += (c == 0x28) - (c == 0x29)
+        if depth == 0:
+            return out.decode("latin-1")
+        out.append(c)
+        i += 1
+
+
+@pytest.mark.parametrize("ext", [".png", ".pdf", ".svg"])
+def test_plot_figure_format_by_extension_with_provenance(tmp_path, fig5, ext):
+    import xml.etree.ElementTree as ET
+
+    from PIL import Image
+
+    out = tmp_path / f"f5{ext}"
+    assert plot_figure(5, out, data=fig5) == [out]
+    blob = out.read_bytes()
+    software = f"tetherflow {tf.__version__}"
+    if ext == ".png":
+        assert blob[:8] == b"\x89PNG\r\n\x1a\n"
+        meta = Image.open(out).text
+        assert meta["Software"] == software
+        desc = json.loads(meta["Description"])
+    elif ext == ".pdf":
+        assert blob[:5] == b"%PDF-" and f"/Creator ({software})".encode() in blob
+        desc = json.loads(_pdf_string(blob, b"/Subject"))
+    else:
+        root = ET.fromstring(blob)
+        ns = {"dc": "http://purl.org/dc/elements/1.1/"}
+        assert root.find(".//dc:creator//dc:title", ns).text == software
+        desc = json.loads(root.find(".//dc:description", ns).text)
+    assert desc["figure"] == 5 and desc["preset"] == "zakrisson2015"
+    assert [p["shear_rate_range"] for p in desc["panels"]] == [[100.0, 2500.0], [100.0, 8000.0]]  # FIGURE5_PANELS
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]
+
+
+def test_plot_figure_refuses_other_extensions_before_any_work(tmp_path, monkeypatch):
+    import tetherflow.reproduce.figures as figures
+
+    def no_work(*a, **k):
+        raise AssertionError("computed")
+
+    monkeypatch.setattr(figures, "figure_data", no_work)
+    with pytest.raises(ParameterError, match=r"output = '.*f\.eps' has extension '\.eps': .* \.png, \.pdf, \.svg"):
+        plot_figure(2, tmp_path / "f.eps")
+    res = runner.invoke(app, ["figure", "5", "-o", str(tmp_path / "f.gif")])
+    assert res.exit_code == 2 and "extension '.gif'" in res.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figures_use_unit_symbols_and_keep_legends_off_the_data(fig2, fig5):
+    from matplotlib.text import Text
+
+    from tetherflow.reproduce.figures import draw_figure
+
+    for data in (fig2, fig5):
+        fig = draw_figure(data)
+        fig.canvas.draw()
+        r = fig.canvas.get_renderer()
+        text = "\n".join(t.get_text() for t in fig.findobj(Text))
+        assert "s⁻¹" in text and "µm" in text
+        assert " um" not in text and "1/s" not in text and "$" not in text
+        axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+        (leg,) = fig.legends
+        for ax in axes:
+            assert not leg.get_window_extent(r).overlaps(ax.get_window_extent(r))
+            assert ax.get_legend() is None
+        foot = [t for t in fig.texts if t.get_text().startswith("Parameters tagged")]
+        for t in foot:  # the provenance note sits below the legend
+            assert t.get_window_extent(r).y1 <= leg.get_window_extent(r).y0

@@ -151,19 +151,33 @@ FOOTER_POINTS = 6.5
 _FOOTER_LINE = 1.4
 
 
-def footer(fig, lines) -> None:
-    """Notes (provenance tags, warnings) as small grey text under everything else: the layout keeps the room the
-    lines need (long ones wrap), so a legend outside the axes never runs into them."""
-    lines = [s for s in lines if s]
+def _footer_height(fig, lines) -> float:
+    """The figure fraction the footer ``lines`` take (long lines wrap)."""
     if not lines:
-        return
+        return 0.0
     width_pt = fig.get_figwidth() * 72 * 0.96
     per_line = max(20, int(width_pt / (0.56 * FOOTER_POINTS)))  # characters per line (DejaVu Sans, average)
     n = sum(-(-len(s) // per_line) for s in lines)
-    height = (n * FOOTER_POINTS * _FOOTER_LINE + 6) / (72 * fig.get_figheight())  # figure fraction
-    fig.text(0.5, 0.004, "\n".join(lines), ha="center", va="bottom", fontsize=FOOTER_POINTS, color="0.3",
-             wrap=True)
-    fig.get_layout_engine().set(rect=(0, height, 1, 1 - height))
+    return (n * FOOTER_POINTS * _FOOTER_LINE + 6) / (72 * fig.get_figheight())
+
+
+def footer(fig, lines, legend=None) -> None:
+    """Notes (provenance tags, warnings) as small grey text under everything else, and optionally a figure legend
+    (``legend``: a dict of :meth:`Figure.legend` keywords) just above them, under the panels: the layout keeps the
+    room both need (long lines wrap), so neither runs into the data nor into each other."""
+    lines = [s for s in lines if s]
+    height = _footer_height(fig, lines)
+    if lines:
+        fig.text(0.5, 0.004, "\n".join(lines), ha="center", va="bottom", fontsize=FOOTER_POINTS, color="0.3",
+                 wrap=True)
+    if legend is not None:
+        leg = fig.legend(loc="lower center", bbox_to_anchor=(0.5, height), bbox_transform=fig.transFigure,
+                         **legend)
+        leg.set_in_layout(False)  # placed here, not by the layout engine
+        r = fig.canvas.get_renderer()
+        height += leg.get_window_extent(r).height / fig.bbox.height + 0.01
+    if height:
+        fig.get_layout_engine().set(rect=(0, height, 1, 1 - height))
 
 
 def image_metadata(description, title: str = "") -> dict:

@@ -486,8 +486,8 @@ def _draw_force(fig, data):
         ax.set_ylim(bottom=0)
         _panel_letter(ax, p["panel"])
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     fig.suptitle(f"Figure {data['figure']}: force on the tether and anchor (preset {data['preset']})")
+    footer(fig, [], legend={"handles": handles, "labels": labels, "ncol": 4, "fontsize": 8})
 
 
 def _survival_title(p) -> str:
@@ -556,11 +556,10 @@ def _draw_figure4(fig, data):
     if any(not c["reached_wall"] for p in data["panels"] for c in p["curves"]):
         handles.append(Line2D([], [], marker="x", color="0.3", ls="none", ms=5))
         labels.append("time limit, wall not reached")
-    fig.legend(handles, labels, loc="outside lower center", ncol=5, fontsize=8)
     p0 = data["panels"][0]
     fig.suptitle(f"Figure 4: bond survival, S = {p0['shear_rate_1_s']:g} s⁻¹, r = {_um(p0['radius_m'])}, "
                  f"L = {_um(p0['tether_length_m'])} (preset {data['preset']})")
-    footer(fig, [_provenance_note(data)])
+    footer(fig, [_provenance_note(data)], legend={"handles": handles, "labels": labels, "ncol": 5, "fontsize": 8})
 
 
 def _draw_figure5(fig, data):
@@ -596,10 +595,9 @@ def _draw_figure5(fig, data):
     handles, labels = axes[0].get_legend_handles_labels()
     handles.append(Line2D([], [], marker="o", color="0.3", ls="none", ms=4))
     labels.append("S₅₀: survival 0.5 (interpolated)")
-    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle(f"Figure 5: survival when the cell reaches the wall, r = {_um(SURVIVAL_RADIUS_M)}, "
                  f"L = {_um(SURVIVAL_LENGTH_M)} (preset {data['preset']})")
-    footer(fig, [_provenance_note(data)])
+    footer(fig, [_provenance_note(data)], legend={"handles": handles, "labels": labels, "ncol": 3, "fontsize": 8})
 
 
 def draw_figure(data: dict):
