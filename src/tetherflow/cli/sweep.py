@@ -57,10 +57,13 @@ def sweep_command(
 ):
     """Run a parameter grid (a base scenario and axes) on Dask into one netCDF/zarr Dataset.
 
-    Each finished batch is stored as it completes; after an interruption, --resume computes only the points
-    that are missing. A point that fails is recorded with its error and the others go on.
+    Axes are named for people (shear_rate, radius, tether_length, tether_kind, variant, bond, ...), with values as
+    strings with units ("1.5 um"); the result's dimensions have the same names, with coordinates in 1/s, um, ...
+    Each finished batch is stored as it completes; after an interruption (Ctrl-C: exit code 130), --resume
+    computes only the points that are missing, and says so when the sweep had finished. A point that fails is
+    recorded with its error and the others go on. Look at the result with tetherflow info and tetherflow plot.
 
-    Example: tetherflow sweep grid.toml -o grid.nc --workers 2
+    Example: tetherflow sweep grid.toml -o grid.nc --workers 2; tetherflow plot grid.nc --x shear_rate
     """
     kw = load_sweep_file(file)
     if batch_size is not None:

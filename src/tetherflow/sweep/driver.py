@@ -292,7 +292,9 @@ def sweep(
     Parameters
     ----------
     base : Scenario (or its ``to_dict()``) that every point starts from.
-    axes : ``{parameter: values}``; values a list (SI numbers or strings with units) or a range dict.
+    axes : ``{name: values}``, names for people (``shear_rate``, ``radius``, ``tether_kind``: see
+        :func:`~tetherflow.sweep.axis_names`; a path such as ``cell.radius_m`` works too); values a list (strings
+        with units, or numbers in SI where the name ends in its SI unit) or a range dict.
     keep : names from :data:`QUANTITIES` (default :data:`DEFAULT_KEEP`, bond quantities only with a bond).
     bond : bond preset name or :class:`~tetherflow.bonds.Bond` for the survival quantities (or a ``"bond"`` axis).
     client : a ``distributed.Client`` to run on. scheduler : ``"tcp://HOST:PORT"`` of a running cluster.
@@ -309,7 +311,8 @@ def sweep(
 
     Returns
     -------
-    xarray.Dataset with one dimension per axis; attributes ``points_total``, ``points_computed`` (this call),
+    xarray.Dataset with one dimension per axis, named as the axis is for people, coordinates in display units
+    (``radius`` in um) with a ``units`` attribute; attributes ``points_total``, ``points_computed`` (this call),
     ``points_failed``, provenance (``tetherflow_version``, ``base_scenario_json``, ``axes_json``, ``keep``,
     ``bond_json``, ``seed``, ``spec_sha256``, ``executor``).
     """

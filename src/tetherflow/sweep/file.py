@@ -54,9 +54,9 @@ def load_sweep_file(path) -> dict:
         [base.bond]
         preset = "papg_galabiose"
 
-        [axes]                           # one dimension each, in this order
-        "flow.shear_rate" = {start = "100 1/s", stop = "2500 1/s", num = 25}
-        variant = ["full", "stokes"]
+        [axes]                           # one dimension each, in this order, named as in the result
+        shear_rate = {start = "100 1/s", stop = "2500 1/s", num = 25}
+        tether_kind = ["stiff", "helix"]
     """
     path = Path(path)
     if not path.is_file():

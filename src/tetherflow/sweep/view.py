@@ -24,6 +24,11 @@ SWEEP_TITLE = "tetherflow sweep"
 #: Display units of quantities by their SI unit: (unit, factor from SI).
 QUANTITY_UNITS = {"N": ("pN", 1e12), "s": ("ms", 1e3), "m": ("um", 1e6), "1": ("", 1.0), "": ("", 1.0)}
 
+#: Axis labels of the quantities where the name alone reads badly (the others: the name with spaces).
+QUANTITY_LABELS = {"survival_at_wall": "survival at the wall", "survival_at_end": "survival at the end of the run",
+                   "time_to_wall": "time to reach the wall", "n_warnings": "number of validity warnings",
+                   "reached_wall": "reached the wall (1 = yes)", "max_reynolds": "largest particle Reynolds number"}
+
 #: Quantity drawn when none is named: the first of these that the sweep kept, else its first numeric one.
 PREFERRED_QUANTITIES = ("survival_at_wall", "survival_at_end", "peak_tension")
 
@@ -293,6 +298,15 @@ def _is_geometric(v) -> bool:
     return bool(np.allclose(r, r[0], rtol=1e-6))
 
 
+def _cells(v):
+    """Heat-map cell centres for coordinate values ``v`` and their tick labels: the values themselves when evenly
+    (or geometrically) spaced, else equal cells at 0, 1, 2, ... labelled with the values (None: no labels)."""
+    v = np.asarray(v, dtype=float)
+    if v.size < 3 or _is_geometric(v) or np.allclose(np.diff(v), np.diff(v)[0], rtol=1e-6):
+        return v, None
+    return np.arange(v.size, dtype=float), [f"{x:g}" for x in v]
+
+
 def _value_text(ds, d, v) -> str:
     from ..plotting import unit_symbol
 
@@ -310,7 +324,8 @@ def draw_sweep(ds, x=None, color=None, quantity=None, source: str = ""):
     x, color, panel, q = ch["x"], ch["color"], ch["panel"], ch["quantity"]
     da = ds[q]
     unit, scale = _quantity_scale(da)
-    qlabel = axis_label(q.replace("_", " "), unit)
+    qname = QUANTITY_LABELS.get(q, q.replace("_", " "))
+    qlabel = axis_label(qname, unit)
     panel_vals = [None] if panel is None else list(ds[panel].values)
     n = len(panel_vals)
     ncol = min(n, 3)
@@ -330,7 +345,14 @@ def draw_sweep(ds, x=None, color=None, quantity=None, source: str = ""):
                 import matplotlib as mpl
 
                 cmap = mpl.colormaps["viridis"].with_extremes(bad="0.85")
-                mappable = ax.pcolormesh(xs, ds[color].values, np.ma.masked_invalid(z), cmap=cmap, shading="nearest")
+                px, x_ticks = _cells(xs)
+                py, y_ticks = _cells(ds[color].values)
+                lim = {"vmin": 0.0, "vmax": 1.0} if q.startswith("survival") else {}
+                mappable = ax.pcolormesh(px, py, np.ma.masked_invalid(z), cmap=cmap, shading="nearest", **lim)
+                if x_ticks is not None:
+                    ax.set_xticks(px, x_ticks)
+                if y_ticks is not None:
+                    ax.set_yticks(py, y_ticks)
                 ax.set_ylabel(_label(ds, color))
                 ax.grid(False)
                 if _is_geometric(ds[color].values):
@@ -349,7 +371,7 @@ def draw_sweep(ds, x=None, color=None, quantity=None, source: str = ""):
                 ax.set_ylabel(qlabel)
                 if q.startswith("survival"):
                     ax.set_ylim(-0.03, 1.05)
-            if numeric_x and _is_geometric(xs):
+            if numeric_x and _is_geometric(xs) and not (ch["heatmap"] and _cells(xs)[1] is not None):
                 ax.set_xscale("log")
             ax.set_xlabel(_label(ds, x))
             if panel is not None:
@@ -361,7 +383,7 @@ def draw_sweep(ds, x=None, color=None, quantity=None, source: str = ""):
                                           borderaxespad=0.0)
         bond = json.loads(ds.attrs.get("bond_json", "null") or "null")
         what = da.attrs.get("long_name", q.replace("_", " "))
-        fig.suptitle(f"sweep{': ' + source if source else ''} — {q.replace('_', ' ')} vs {x.replace('_', ' ')}"
+        fig.suptitle(f"sweep{': ' + source if source else ''} — {qname} vs {x.replace('_', ' ')}"
                      + (f", bond {bond['name']}" if bond else ""))
         status = np.asarray(ds["status"].values).astype(str) if "status" in ds else np.array([], dtype=str)
         bad = int(np.count_nonzero(status != "ok"))
