@@ -143,7 +143,7 @@ def test_bad_files_exit_2_with_one_error_line_and_write_nothing(folder, case):
     (["info", "case.toml"], "is not a tetherflow netCDF result"),
     (["info", "nothing.nc"], "no such file"),
     (["plot", "nothing.nc"], "no such file"),
-    (["plot", "case.toml", "-o", "x.jpg"], "does not end in .png"),
+    (["plot", "case.toml", "-o", "x.jpg"], "has extension '.jpg': a figure is written as .png, .pdf, .svg"),
     (["init", "case.toml"], "already exists: use --force"),
     (["init", "new.toml", "--flow", "sine"], "--flow = 'sine' is not one of"),
     (["init", "nodir/new.toml"], "does not exist"),

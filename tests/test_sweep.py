@@ -72,8 +72,7 @@ def reference():
 
 
 def assert_same(ds, ref):
-    assert ds["peak_tension"].dims == ("shear_rate", "variant")
-    assert ds["shear_rate"].values.tolist() == RATES and ds["shear_rate"].attrs["units"] == "1/s"
+    assert ds["peak_tension"].dims == ("shear_rate", "variant") and ds["shear_rate"].attrs["units"] == "1/s"
     for k, v in ref.items():
         got = ds[k].values
         if k == "stop_reason":
@@ -140,6 +139,7 @@ def test_bad_plans_raise_naming_the_problem(axes, keep, bond, match):
 def test_serial_sweep_equals_a_bare_loop(reference):
     ds = sweep(BASE, AXES, KEEP, BOND, parallel=False, batch_size=5)
     assert_same(ds, reference)
+    assert ds["shear_rate"].values.tolist() == RATES
     assert ds.attrs["points_computed"] == 12 and ds.attrs["points_failed"] == 0
     assert ds["shear_rate"].attrs["units"] == "1/s" and ds["peak_tension"].attrs["units"] == "N"
     assert ds["shear_rate"].attrs["parameter"] == "flow.shear_rate_1_s"

@@ -127,7 +127,7 @@ def figure(
 
     The file records the tetherflow version, the preset and every panel's parameters in its metadata.
 
-    Examples: tetherflow figure 4 --output fig4.png --pdf; tetherflow figure 2 -o fig2.svg
+    Example: tetherflow figure 4 --output fig4.png --pdf (or -o fig2.svg, -o fig2.pdf)
     """
     if number not in FIGURE_NUMBERS:
         raise ParameterError(f"number = {number} is not one of: {', '.join(map(str, FIGURE_NUMBERS))}")

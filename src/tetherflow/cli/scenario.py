@@ -214,8 +214,9 @@ def plot_command(
     """Draw saved results: force components, tension (and S(t)), the cell's path and the bond's survival;
     several runs overlaid; or a sweep (a quantity against one axis, a line per value of another, or a heat map).
 
-    Examples: tetherflow plot case.nc -o case.pdf --panel tension;
-    tetherflow plot a.nc b.nc --label "type 1 pilus" --label stiff -o compare.svg;
+    Example: tetherflow plot case.nc -o case.pdf --panel tension
+
+    Also: tetherflow plot a.nc b.nc --label "type 1 pilus" --label stiff -o compare.svg;
     tetherflow plot grid.nc --x shear_rate --color tether_kind --quantity survival_at_wall
     """
     first = Path(results[0])

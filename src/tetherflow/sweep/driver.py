@@ -363,8 +363,8 @@ def _finished_output(plan: SweepPlan, out, store):
     if out is None or not out.exists():
         return None
     st = Path(store) if store is not None else out.with_name(out.name + ".parts")
-    if st.exists() and any((st / "batches").glob("*.npz")):
-        return None  # a store to continue from: the ordinary resume
+    if st.exists():
+        return None  # a store to continue from (checked there, damaged or not): the ordinary resume
     from .view import open_sweep  # (imported here: view imports plotting helpers only when drawing)
 
     try:
