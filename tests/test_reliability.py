@@ -393,7 +393,7 @@ def test_two_sweeps_cannot_share_a_store(folder):
 def test_sweep_from_a_plain_script_without_main_guard(tmp_path):
     script = tmp_path / "s.py"
     script.write_text("import tetherflow as tf\nbase = tf.presets.scenario()\n"
-                      "ds = tf.sweep(base, {'flow.shear_rate': [100.0, 200.0, 300.0]}, workers=2)\n"
+                      "ds = tf.sweep(base, {'flow.shear_rate_1_s': [100.0, 200.0, 300.0]}, workers=2)\n"
                       "print('peaks', (ds['status'].values == 'ok').sum())\n")
     r = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
