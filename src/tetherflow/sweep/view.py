@@ -16,13 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from ..validation import ParameterError
-from .axes import _registry, display_units, human_name
+from .axes import DISPLAY_UNITS, _registry, display_units, human_name
 
 #: The ``title`` attribute of a sweep result.
 SWEEP_TITLE = "tetherflow sweep"
 
-#: Display units of quantities by their SI unit: (unit, factor from SI).
-QUANTITY_UNITS = {"N": ("pN", 1e12), "s": ("ms", 1e3), "m": ("um", 1e6), "1": ("", 1.0), "": ("", 1.0)}
+#: Display units of quantities by their SI unit: (unit, factor from SI), those of the coordinates.
+QUANTITY_UNITS = {"N": DISPLAY_UNITS["force"], "s": DISPLAY_UNITS["time"], "m": DISPLAY_UNITS["length"],
+                  "1": ("", 1.0), "": ("", 1.0)}
 
 #: Axis labels of the quantities where the name alone reads badly (the others: the name with spaces).
 QUANTITY_LABELS = {"survival_at_wall": "survival at the wall", "survival_at_end": "survival at the end of the run",
