@@ -264,7 +264,7 @@ class AdhesionResult:
                 f"status {self.status}; outcome {s['outcome']}"]
         head += [f"warning: {w}" for w in self.warnings] + [f"invalid: {w}" for w in self.invalid]
         cols = {("time" if n == "t" else n): v for n, v in self.data.items()}  # the netCDF's names
-        units = {c: SERIES.get(n, ("", ""))[0] for c, n in zip(cols, self.data)}
+        units = {c: SERIES.get(n, ("", ""))[0] for c, n in zip(cols, self.data, strict=True)}
         return write_text(path, csv_text(cols, units, head))
 
     @classmethod

@@ -152,9 +152,10 @@ def info(path, as_json: bool) -> bool:
     return True
 
 
-def plot(path, out: Path, bond) -> Path | None:
+def plot(path, out: Path, bond, given: dict | None = None) -> Path | None:
     """``tetherflow plot`` on a many-bond result (its trajectory, rotation, bonds, gap) or on a many-bond sweep
-    (its state diagram, :func:`tetherflow.adhesion.plotting.plot_state_diagram`); None for any other file."""
+    (its state diagram, :func:`tetherflow.adhesion.plotting.plot_state_diagram`); None for any other file.
+    ``given``: the other options of the command by name; any that is set is refused (they draw other kinds)."""
     ds = _read(path)
     title = ds.attrs.get("title")
     is_sweep = title == SWEEP_TITLE and "adhesion_json" in ds.attrs
@@ -163,6 +164,10 @@ def plot(path, out: Path, bond) -> Path | None:
     if bond is not None:
         raise ParameterError(f"--bond = {bond!r}: a many-bond result carries its own bonds (adhesion.kinetics.bond); "
                              "--bond is for single-tether results")
+    for opt, v in (given or {}).items():
+        if v is not None:
+            raise ParameterError(f"{opt} = {v!r}: not an option for a many-bond "
+                                 f"{'sweep (its state diagram)' if is_sweep else 'result'}; it draws itself")
     from ..adhesion import AdhesionResult
     from ..adhesion.plotting import plot_adhesion, plot_state_diagram
 

@@ -57,11 +57,15 @@ def sweep_command(
 ):
     """Run a parameter grid (a base scenario and axes) on Dask into one netCDF/zarr Dataset.
 
-    Each finished batch is stored as it completes; after an interruption, --resume computes only the points
-    that are missing. A point that fails is recorded with its error and the others go on. A base scenario with an
-    [adhesion] table sweeps many-bond runs (adhesion.* axes; tetherflow plot draws the state diagram).
+    Axes are named for people (shear_rate, radius, tether_length, tether_kind, variant, bond, ...), with values as
+    strings with units ("1.5 um"); the result's dimensions have the same names, with coordinates in 1/s, um, ...
+    Each finished batch is stored as it completes; after an interruption (Ctrl-C: exit code 130), --resume
+    computes only the points that are missing, and says so when the sweep had finished. A point that fails is
+    recorded with its error and the others go on. Look at the result with tetherflow info and tetherflow plot.
+    A base scenario with an [adhesion] table sweeps many-bond runs (adhesion.* axes; tetherflow plot draws the
+    state diagram).
 
-    Example: tetherflow sweep grid.toml -o grid.nc --workers 2
+    Example: tetherflow sweep grid.toml -o grid.nc --workers 2; tetherflow plot grid.nc --x shear_rate
     """
     kw = load_sweep_file(file)
     if batch_size is not None:
@@ -84,6 +88,15 @@ def sweep_command(
     except RuntimeError as e:
         fail(f"{e}; the finished batches are in {str(store_path)!r} (--resume continues)", EXIT_IO)
     a = ds.attrs
+    if a.get("already_finished"):
+        if as_json:
+            typer.echo(json.dumps({"output": str(out), "already_finished": True,
+                                   "points_total": int(a["points_total"]), "points_computed": 0,
+                                   "points_failed": int(a["points_failed"]), "spec_sha256": str(a["spec_sha256"])}))
+        else:
+            typer.echo(f"nothing to resume: {out} already holds this sweep, finished ({a['points_total']} points, "
+                       f"spec sha256 {a['spec_sha256'][:12]}); nothing computed (tetherflow info {out})")
+        return
     summary = {
         "output": str(out),
         "dims": {d: int(n) for d, n in zip(plan.dims, plan.shape, strict=True)},

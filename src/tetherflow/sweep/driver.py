@@ -55,8 +55,7 @@ def _assemble(plan: SweepPlan, parts: list, attrs: dict):
         return col.reshape(plan.shape + col.shape[1:])
 
     dims = plan.dims
-    coords = {a.name: (a.name, a.coord, {"units": a.units, "long_name": a.name} if a.units else
-                       {"long_name": a.name}) for a in plan.axes}
+    coords = {a.dim: (a.dim, a.coord, a.coord_attrs()) for a in plan.axes}
     data = {
         "status": (dims, column("status"), {"long_name": "ok; invalid: the run failed numerically or left a model's "
                                             "range grossly (its numbers are NaN, error says why); error: the point "
@@ -136,12 +135,18 @@ def _interrupts():
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    state = {"hit": False}
+    state = {"hit": False, "defer": False}
     old = signal.getsignal(signal.SIGINT)
+    main_pid = os.getpid()
 
     def handler(signum, frame):
+        # Ctrl-C reaches the whole process group, worker processes forked from here included (they inherit this
+        # handler): they leave the stopping to this process, so no worker prints a KeyboardInterrupt traceback
+        if os.getpid() != main_pid:
+            return
         state["hit"] = True
-        raise KeyboardInterrupt
+        if not state["defer"]:  # (while the cluster starts, only remembered: see _dask_client)
+            raise KeyboardInterrupt
 
     signal.signal(signal.SIGINT, handler)
     _INTERRUPT["state"] = state
@@ -193,10 +198,17 @@ def _dask_client(client, scheduler, workers):
                                              else os.cpu_count() or 1)
     cluster = c = None
     try:
-        with dask.config.set({"distributed.worker.multiprocessing-method": _START_METHOD}):
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                   silence_logs=logging.CRITICAL)
-        c = Client(cluster)
+        st = _INTERRUPT["state"]
+        if st is not None:  # a Ctrl-C while Dask starts is remembered, and acted on once it has started
+            st["defer"] = True
+        try:
+            with dask.config.set({"distributed.worker.multiprocessing-method": _START_METHOD}):
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       silence_logs=logging.CRITICAL)
+            c = Client(cluster)
+        finally:
+            if st is not None:
+                st["defer"] = False
         _check_interrupt()
         yield c, f"dask local cluster ({n} worker processes)"
     except RuntimeError as e:
@@ -281,7 +293,9 @@ def sweep(
     Parameters
     ----------
     base : Scenario (or its ``to_dict()``) that every point starts from.
-    axes : ``{parameter: values}``; values a list (SI numbers or strings with units) or a range dict.
+    axes : ``{name: values}``, names for people (``shear_rate``, ``radius``, ``tether_kind``: see
+        :func:`~tetherflow.sweep.axis_names`; a path such as ``cell.radius_m`` works too); values a list (strings
+        with units, or numbers in SI where the name ends in its SI unit) or a range dict.
     keep : names from :data:`QUANTITIES` (default :data:`DEFAULT_KEEP`, bond quantities only with a bond).
     bond : bond preset name or :class:`~tetherflow.bonds.Bond` for the survival quantities (or a ``"bond"`` axis).
     client : a ``distributed.Client`` to run on. scheduler : ``"tcp://HOST:PORT"`` of a running cluster.
@@ -300,7 +314,8 @@ def sweep(
 
     Returns
     -------
-    xarray.Dataset with one dimension per axis; attributes ``points_total``, ``points_computed`` (this call),
+    xarray.Dataset with one dimension per axis, named as the axis is for people, coordinates in display units
+    (``radius`` in um) with a ``units`` attribute; attributes ``points_total``, ``points_computed`` (this call),
     ``points_failed``, provenance (``tetherflow_version``, ``base_scenario_json``, ``axes_json``, ``keep``,
     ``bond_json``, ``seed``, ``spec_sha256``, ``executor``).
     """
@@ -323,6 +338,10 @@ def run_plan(plan: SweepPlan, *, client=None, scheduler=None, workers=None, para
     if batch_size is not None:
         batch_size = check_int("batch_size", batch_size, ge=1, le=10**7)
     implicit = store is None and out is not None
+    if resume:
+        done = _finished_output(plan, out, store)
+        if done is not None:
+            return done
     if store is None and out is None:
         st = MemoryStore()
     else:
@@ -337,6 +356,27 @@ def run_plan(plan: SweepPlan, *, client=None, scheduler=None, workers=None, para
         st.close()
     if implicit:
         st.remove()
+    return ds
+
+
+def _finished_output(plan: SweepPlan, out, store):
+    """With ``resume``: the result already written to ``out`` when it holds this very sweep, finished (same spec
+    sha256, no killed point) and no store is left to continue; else None. Nothing is computed or rewritten then;
+    the Dataset returned carries ``already_finished = 1`` and ``points_computed = 0``."""
+    if out is None or not out.exists():
+        return None
+    st = Path(store) if store is not None else out.with_name(out.name + ".parts")
+    if st.exists():
+        return None  # a store to continue from (checked there, damaged or not): the ordinary resume
+    from .view import open_sweep  # (imported here: view imports plotting helpers only when drawing)
+
+    try:
+        ds = open_sweep(out)
+    except ParameterError:
+        return None
+    if ds.attrs.get("spec_sha256") != plan.sha256 or np.any(np.asarray(ds["status"].values) == "killed"):
+        return None
+    ds.attrs.update({"points_computed": 0, "points_from_store": int(plan.size), "already_finished": 1})
     return ds
 
 
@@ -382,7 +422,8 @@ def _run_in_store(plan, st, client, scheduler, workers, parallel, batch_size, pr
         "tetherflow_version": __version__,
         "dims": json.dumps(list(plan.dims)),
         "base_scenario_json": json.dumps(_plain(plan.base.to_dict())),
-        "axes_json": json.dumps({a.name: a.to_json() for a in plan.axes}),
+        "axes_json": json.dumps({a.dim: {"parameter": a.name, **a.to_json(), "coordinate_units": a.coord_units}
+                                 for a in plan.axes}),
         "keep": json.dumps(list(plan.keep)),
         "bond_json": json.dumps(None if plan.bond is None else _plain(plan.bond.to_dict())),
         "seed": plan.seed,
