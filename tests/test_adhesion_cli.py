@@ -98,7 +98,7 @@ def test_example_files_parse():
     kw = load_sweep_file(EXAMPLES / "state_diagram.toml")
     plan = plan_sweep(kw["base"], kw["axes"], kw.get("keep"), kw.get("bond"), seed=kw["seed"],
                       adhesion=kw["adhesion"])
-    assert plan.dims == ("flow.shear_rate_1_s", "adhesion.ligands.density_1_m2") and plan.shape == (5, 4)
+    assert plan.dims == ("shear_rate", "adhesion.ligands.density") and plan.shape == (5, 4)
     assert plan.axes[1].values == pytest.approx((0.0, 75e12, 250e12, 750e12), rel=1e-12)
 
 
@@ -212,20 +212,21 @@ def _case():
 def test_adhesion_sweep_plan_refusals_and_point_cases():
     sc, spec = _case()
     with pytest.raises(ParameterError, match="tether"):
-        plan_sweep(sc, {"tether.length": [1e-6]}, adhesion=spec)
+        plan_sweep(sc, {"tether.length": ["1 um"]}, adhesion=spec)
     with pytest.raises(ParameterError, match="adhesion.kinetics.bond"):
         plan_sweep(sc, {"bond": ["fimh_mannose"]}, adhesion=spec)
     with pytest.raises(ParameterError, match="needs a base scenario with an"):
-        plan_sweep(sc, {"adhesion.ligands.density": [1.0]})
+        plan_sweep(sc, {"adhesion.ligands.density": ["1 1/um^2"]})
     with pytest.raises(ParameterError, match="adhesion.receptors.count.*-1"):
         plan_sweep(sc, {"adhesion.receptors.count": [10, -1]}, adhesion=spec)
     with pytest.raises(ParameterError, match="has no k_c"):
-        plan_sweep(sc, {"adhesion.kinetics.bond.k_c": [1.0]}, adhesion=spec)
-    plan = plan_sweep(sc, {"flow.shear_rate": [5.0, 50.0], "adhesion.ligands.density": [0.0, 75e12],
-                           "adhesion.kinetics.bond.k0": [1.0], "adhesion.seed": [4]}, adhesion=spec, seed=2)
+        plan_sweep(sc, {"adhesion.kinetics.bond.k_c": ["1 1/s"]}, adhesion=spec)
+    plan = plan_sweep(sc, {"flow.shear_rate": ["5 1/s", "50 1/s"],
+                           "adhesion.ligands.density": ["0 1/um^2", "75 1/um^2"],
+                           "adhesion.kinetics.bond.k0": ["1 1/s"], "adhesion.seed": [4]}, adhesion=spec, seed=2)
     assert plan.keep == tuple(ad.SUMMARY_QUANTITIES)
     s2, sp2, seed = point_case(plan.task(), 3)  # (50 1/s, 75 per um^2, k0 1, seed 4)
-    assert s2.flow.shear_rate_1_s == 50.0 and sp2.ligands.density_1_m2 == 75e12 and seed == 4
+    assert s2.flow.shear_rate_1_s == 50.0 and sp2.ligands.density_1_m2 == pytest.approx(75e12, rel=1e-14) and seed == 4
     assert sp2.kinetics.bond.k0_1_s == 1.0 and sp2.kinetics.bond.kbt_j == spec.kinetics.bond.kbt_j
     # a continuum wall: the on-rate per receptor is proportional to the density below it
     assert sp2.kinetics.on_rate_1_s == pytest.approx(spec.kinetics.on_rate_1_s * 75e12 / 750e12, rel=1e-14)
@@ -263,7 +264,7 @@ def test_state_diagram_from_tetherflow_sweep(tmp_path):
         ds.load()
     assert ds.attrs["title"] == "tetherflow sweep" and "adhesion_json" in ds.attrs
     assert (ds["status"].values == "ok").all(), ds["error"].values
-    assert ds["outcome"].dims == ("flow.shear_rate_1_s", "adhesion.seed", "adhesion.ligands.density_1_m2")
+    assert ds["outcome"].dims == ("shear_rate", "adhesion.seed", "adhesion.ligands.density")
     oc, ratio = ds["outcome"].values, ds["velocity_ratio"].values  # (shear, seed, density)
     assert (oc[:, :, 0] == "no_adhesion").all()
     assert (ds["bonds_formed"].values[:, :, 0] == 0).all() and (ds["max_bonds"].values[:, :, 0] == 0).all()
@@ -274,7 +275,7 @@ def test_state_diagram_from_tetherflow_sweep(tmp_path):
     # the state diagram, from Python and from `tetherflow plot`: shear across, density up, the seeds reduced
     fig = ad.plot_state_diagram(ds)
     ax = fig.axes[0]
-    assert ax.get_xlabel().startswith("flow.shear_rate_1_s") and ax.get_ylabel().startswith("adhesion.ligands")
+    assert ax.get_xlabel().startswith("shear rate (s⁻¹)") and ax.get_ylabel().startswith("adhesion.ligands")
     png = tmp_path / "grid.png"
     res = runner.invoke(app, ["plot", str(out), "-o", str(png)])
     assert res.exit_code == 0, res.output

@@ -60,7 +60,8 @@ STYLE = {
 #: Units as written in tetherflow's files and messages -> as typeset on a figure.
 UNIT_SYMBOLS = {
     "um": "µm", "us": "µs", "1/s": "s⁻¹", "pN/um": "pN/µm", "pN/nm": "pN/nm", "kg/m^3": "kg/m³", "m/s^2": "m/s²",
-    "m^2": "m²", "um^2": "µm²", "mPa*s": "mPa·s", "mPa s": "mPa·s", "Pa s": "Pa·s", "1": "", "": "",
+    "m^2": "m²", "um^2": "µm²", "1/um^2": "µm⁻²", "1/um": "µm⁻¹", "mPa*s": "mPa·s", "mPa s": "mPa·s", "Pa s": "Pa·s",
+    "1": "", "": "",
 }
 
 #: Line colours of overlaid runs, in order (the matplotlib "tab10" colours, red kept for the single-run tension).

@@ -56,10 +56,10 @@ def draw_adhesion(res: AdhesionResult, notes=()):
     ax = axs[0]
     _shade_states(ax, t, state)
     ax.plot(t, (d["x"] - d["x"][0]) * 1e6, color="#1f77b4", lw=1.2)
-    ax.set_ylabel("distance (um)", color="#1f77b4")
+    ax.set_ylabel("distance (µm)", color="#1f77b4")
     ax2 = ax.twinx()
     ax2.plot(t, d["vx"] * 1e6, color="#ff7f0e", lw=0.8)
-    ax2.set_ylabel("velocity (um/s)", color="#ff7f0e")
+    ax2.set_ylabel("velocity (µm/s)", color="#ff7f0e")
     from matplotlib.patches import Patch
 
     ax.legend(handles=[Patch(color=STATE_COLOURS[s][0], label=STATE_COLOURS[s][1]) for s in (1, 2)],
@@ -69,8 +69,8 @@ def draw_adhesion(res: AdhesionResult, notes=()):
     ax.plot(dist, a * (d["angle"] - d["angle"][0]) * 1e6, color="#2ca02c", lw=1.2, label="a x angle")
     if dist.size:
         ax.plot([0, dist.max()], [0, dist.max()], color="0.6", lw=0.8, ls="--", label="rolling without slip")
-    ax.set_xlabel("distance (um)")
-    ax.set_ylabel("a x angle (um)")
+    ax.set_xlabel("distance (µm)")
+    ax.set_ylabel("a × angle (µm)")
     ax.legend(loc="upper left", fontsize=7, frameon=False)
     ax = axs[2]
     _shade_states(ax, t, state)
@@ -86,7 +86,7 @@ def draw_adhesion(res: AdhesionResult, notes=()):
     for x in (axs[0], axs[2], axs[3]):
         x.set_xlim(t[0], t[-1] if t.size > 1 else t[0] + 1)
     s = res.summary()
-    fig.suptitle(f"{s['outcome']} - mean velocity {s['mean_velocity_m_s'] * 1e6:.3g} um/s, bonds "
+    fig.suptitle(f"{s['outcome']} - mean velocity {s['mean_velocity_m_s'] * 1e6:.3g} µm/s, bonds "
                  f"{s['mean_bonds']:.2f} (max {s['max_bonds']:.0f}), seed {res.seed}, status {res.status}",
                  fontsize=10)
     foot = list(notes) + [w.split(":")[0] + ": " + w.split(":", 1)[1][:90] for w in res.warnings] + \
@@ -164,8 +164,9 @@ def _outcome_grid(ds, x, y):
 
 
 def _label(ds, d):
-    u = ds[d].attrs.get("units", "")
-    return f"{d} ({u})" if u and u != "1" else d
+    from ..plotting import axis_label
+
+    return axis_label(d.replace("_", " "), ds[d].attrs.get("units", "") if ds[d].attrs.get("units") != "1" else "")
 
 
 def draw_state_diagram(ds, x=None, y=None, notes=()):

@@ -140,9 +140,22 @@ def _human_names() -> dict:
     return out
 
 
+#: Display units of coordinates whose unit is not one of the kinds above (many-bond axes), by SI unit.
+_DISPLAY_BY_UNIT = {"1/m^2": ("1/um^2", 1e-12), "1/m": ("1/um", 1e-6)}
+
+#: SI suffixes of many-bond spec fields beyond those of :data:`_SUFFIXES` (tetherflow.sweep.adhesion).
+_ADHESION_SUFFIXES = ("_1_m2", "_1_m", "_rad")
+
+
 def human_name(path: str) -> str:
-    """The name for people of a parameter path (``flow.shear_rate_1_s`` -> ``shear_rate``); ``path`` itself when
-    it is not a sweepable parameter (a registered worker's own axis)."""
+    """The name for people of a parameter path (``flow.shear_rate_1_s`` -> ``shear_rate``; a many-bond axis keeps
+    its path without the unit suffix, ``adhesion.ligands.density_1_m2`` -> ``adhesion.ligands.density``); ``path``
+    itself when it is not a sweepable parameter (a registered worker's own axis)."""
+    if path.startswith("adhesion.") and path not in _human_names():
+        for suf in _ADHESION_SUFFIXES + tuple(s for s, _, _ in _SUFFIXES):
+            if path.endswith(suf) and path.count(".") >= 2:
+                return path[: -len(suf)]
+        return path
     return _human_names().get(path, path)
 
 
@@ -150,7 +163,9 @@ def display_units(p) -> tuple[str, float]:
     """(unit, factor from SI) of an axis' coordinate (:data:`DISPLAY_UNITS`); ("", 1) for non-numeric axes."""
     if p.type != "float":
         return "", 1.0
-    return DISPLAY_UNITS.get(p.kind or "dimensionless", (p.units, 1.0))
+    if p.kind is None:
+        return _DISPLAY_BY_UNIT.get(p.units, (p.units, 1.0))
+    return DISPLAY_UNITS.get(p.kind, (p.units, 1.0))
 
 
 def axis_names() -> list[str]:
