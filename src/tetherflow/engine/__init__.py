@@ -352,7 +352,8 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     if stop == K.STOP_WALL and steps >= 1:
         _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag)
     names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
-    data = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(names)}
+    cols = _columns(out)
+    data = {name: cols[i] for i, name in enumerate(names)}
     reason = K.STOP_REASONS[int(stop)]
     last_t, last_f = float(out[-1, K.C_T]), float(out[-1, K.C_TEN])
     pk_t, pk_f = float(diag[K.D_PEAK_TIME]), float(diag[K.D_PEAK_T])
@@ -375,6 +376,19 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     traj.invalid = invalid_reasons(traj)
     traj.status = "invalid" if traj.invalid else "ok"
     return traj
+
+
+#: Rows per block of :func:`_columns`' transpose (a block of rows stays in the cache while it is spread out).
+TRANSPOSE_BLOCK_ROWS = 4096
+
+
+def _columns(out: np.ndarray) -> np.ndarray:
+    """The (rows, N_COLS) output of the loop as (N_COLS, rows), each column contiguous: transposed by blocks of rows,
+    one pass over the memory (a strided copy per column reads the whole buffer once per column, ~7x slower)."""
+    cols = np.empty((out.shape[1], out.shape[0]))
+    for k in range(0, out.shape[0], TRANSPOSE_BLOCK_ROWS):
+        cols[:, k : k + TRANSPOSE_BLOCK_ROWS] = out[k : k + TRANSPOSE_BLOCK_ROWS].T
+    return cols
 
 
 #: How often a progress callback is called while the loop runs, s.
@@ -440,7 +454,11 @@ def invalid_reasons(traj: Trajectory) -> list[str]:
     sc = traj.scenario
     dg = traj.info.get("diagnostics", {})
     out = []
-    bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]
+    # one sum per column first (NaN and inf propagate; an overflow only sends it to the exact test)
+    if math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
+        bad = []
+    else:
+        bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]
     if traj.stop_reason == "non_finite" or bad:
         out.append(f"non_finite: the integration produced non-finite values ({', '.join(bad) or 'state'}); the "
                    "numbers of this run are not usable")
@@ -491,14 +509,21 @@ def _validity_warnings(traj: Trajectory) -> list[str]:
     ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
     if not ok.any():
         ok[0] = True
-    re = np.where(ok & np.isfinite(traj["reynolds"]), traj["reynolds"], -np.inf)
+    # the loop keeps the largest Reynolds number and lift ratio of every step (>= those of the kept rows): the
+    # rows are searched for where only when that maximum passes the threshold
+    # (not for an extrapolated result, whose rows are combinations of two runs)
+    dg = {} if "extrapolated" in traj.info else traj.info.get("diagnostics", {})
+    if not dg.get("max_reynolds", math.inf) <= C.REYNOLDS_WARN:
+        re = np.where(ok & np.isfinite(traj["reynolds"]), traj["reynolds"], -np.inf)
+    else:
+        re = np.array([-np.inf])
     if re.max() > C.REYNOLDS_WARN:
         i = int(np.argmax(re))
         w.append(
             f"reynolds: particle Reynolds number reaches {re[i]:.3g} at t = {traj.t[i]:.4g} s, above "
             f"{C.REYNOLDS_WARN:g}: the additive low-Re force model is outside its validated range"
         )
-    if sc.forces.lift:
+    if sc.forces.lift and not dg.get("max_lift_ratio", math.inf) <= C.LIFT_VALIDITY_RATIO:
         nu = sc.fluid.kinematic_viscosity_m2_s
         y = traj["y"]
         s = sc.flow.rate_at(traj.t)

@@ -49,6 +49,31 @@ from ..hydro.wall import (
 
 
 @jit
+def wall_factors(h, par, par_model, norm, norm_model):
+    """:func:`drag_coefficients` with the switches as integers (flags[F_PAR], flags[F_PARMODEL], flags[F_NORM],
+    flags[F_NORMMODEL]): what :func:`fluid_affine` calls (no arrays, see :func:`fluid_model`)."""
+    cs = 1.0
+    ct = 1.0
+    cn = 1.0
+    if par != 0:
+        if par_model == PAR_GCB_2H:
+            cs = gcb_shear_factor(2.0 * h)
+            ct = cs
+        elif par_model == PAR_GCB:
+            cs = gcb_shear_factor(h)
+            ct = cs
+        else:
+            cs = gcb_shear_factor(h)
+            ct = gcb_translation_factor(h)
+    if norm != 0:
+        if norm_model == NORMAL_BRENNER:
+            cn = brenner_normal(h)
+        else:
+            cn = schaffer_normal(h)
+    return cs, ct, cn
+
+
+@jit
 def drag_coefficients(h, flags):
     """Wall factors (c_shear, c_trans, c_normal) of the drag at normalised height h = y/r (physics.md §3.1).
 
@@ -100,14 +125,27 @@ def buoyancy(p, flags):
 
 @jit
 def fluid_constants(p, flags):
-    """(6 pi eta r, the Basset prefactor 6 r^2 sqrt(pi rho_f eta), buoyancy minus weight): what the fluid force of
-    every step shares, computed once per run."""
+    """(6 pi eta r, the Basset prefactor 6 r^2 sqrt(pi rho_f eta), buoyancy minus weight, r, rho_f): what the fluid
+    force of every step shares, computed once per run."""
     r = p[P_R]
-    return 6.0 * math.pi * p[P_ETA] * r, basset_prefactor(p[P_RHOF], p[P_ETA], r), buoyancy(p, flags)
+    return (6.0 * math.pi * p[P_ETA] * r, basset_prefactor(p[P_RHOF], p[P_ETA], r), buoyancy(p, flags), r,
+            p[P_RHOF])
 
 
 @jit
-def fluid_affine(p, flags, consts, y, s_new, vx_lift, hist_a, hist_bx, hist_by, y_base, h_over_a0):
+def fluid_model(flags):
+    """The switches of the fluid force as a tuple of integers (parallel, its model, normal, its model, lift, Basset,
+    Basset wall factor, Basset integrand), read once per run.
+
+    :func:`fluid_affine` takes this tuple and :func:`fluid_constants` instead of the arrays ``p`` and ``flags``: a
+    compiled function that takes arrays and calls other functions takes and drops a reference to each array (an
+    atomic operation) on every call, and at every step that cost more than the fluid force itself."""
+    return (flags[F_PAR], flags[F_PARMODEL], flags[F_NORM], flags[F_NORMMODEL], flags[F_LIFT], flags[F_BASSET],
+            flags[F_BWALL], flags[F_BINT])
+
+
+@jit
+def fluid_affine(model, consts, y, s_new, vx_lift, hist_a, hist_bx, hist_by, y_base, h_over_a0):
     """Affine form of the fluid force in the new velocity v' for one step: F_F(v') = F0 + M v'.
 
     Drag, added mass (in m_eff) and the newest history increment are implicit in v'; the height y and the
@@ -117,29 +155,29 @@ def fluid_affine(p, flags, consts, y, s_new, vx_lift, hist_a, hist_bx, hist_by, 
     §3.4): ``body`` q = -v; ``relative`` q = (S y - v_x, -v_y) along the path, the new height taken as
     y_base + h_over_a0 v'_y (the BDF rule of the step).
 
-    ``consts`` is :func:`fluid_constants`. Returns (F0x, F0y, Mxx, Mxy, Myy, drag_shear, c_trans_d, c_norm_d,
-    f_lift, f_buoy, c_basset): the drag is
-    F_Dx = drag_shear - c_trans_d v_x, F_Dy = -c_norm_d v_y; the Basset force is c_basset (hist_a q' + b).
+    ``model`` is :func:`fluid_model`, ``consts`` :func:`fluid_constants`. Returns (F0x, F0y, Mxx, Mxy, Myy,
+    drag_shear, c_trans_d, c_norm_d, f_lift, f_buoy, c_basset): the drag is F_Dx = drag_shear - c_trans_d v_x,
+    F_Dy = -c_norm_d v_y; the Basset force is c_basset (hist_a q' + b).
     """
-    r = p[P_R]
+    par, par_model, norm, norm_model, lift_on, basset_on, basset_wall, basset_int = model
+    d6, pref, f_buoy, r, rho_f = consts
     h = y / r
-    d6, pref, f_buoy = consts
-    cs, ct, cn = drag_coefficients(h, flags)
+    cs, ct, cn = wall_factors(h, par, par_model, norm, norm_model)
     drag_shear = d6 * cs * s_new * y
     ctd = d6 * ct
     cnd = d6 * cn
     f_lift = 0.0
-    if flags[F_LIFT] != 0:
-        f_lift = lift_force(p[P_RHOF], r, y, s_new, s_new * y - vx_lift)
+    if lift_on != 0:
+        f_lift = lift_force(rho_f, r, y, s_new, s_new * y - vx_lift)
     cbk = 0.0
     f0x = drag_shear
     f0y = f_lift + f_buoy
     mxx = -ctd
     mxy = 0.0
     myy = -cnd
-    if flags[F_BASSET] != 0:
+    if basset_on != 0:
         kw = 1.0
-        if flags[F_BWALL] == BASSET_WALL_KPERP:
+        if basset_wall == BASSET_WALL_KPERP:
             kp = k_perp_fast(h)
             kw = kp * math.sqrt(kp)
         cbk = kw * pref
@@ -148,7 +186,7 @@ def fluid_affine(p, flags, consts, y, s_new, vx_lift, hist_a, hist_bx, hist_by, 
         f0y += cbk * hist_by
         mxx -= ca
         myy -= ca
-        if flags[F_BINT] == BASSET_RELATIVE:
+        if basset_int == BASSET_RELATIVE:
             f0x += ca * s_new * y_base
             mxy = ca * s_new * h_over_a0
     return f0x, f0y, mxx, mxy, myy, drag_shear, ctd, cnd, f_lift, f_buoy, cbk

@@ -49,6 +49,9 @@ from .._codes import (
     F_SAVE,
     F_SCHEME,
     HIST_EXP,
+    KIND_HELIX,
+    KIND_HOOKEAN,
+    KIND_STIFF,
     N_G,
     P_ATOL_T,
     P_ATOL_V,
@@ -78,10 +81,14 @@ from ..hydro.expsum import (
     history_prepare,
 )
 from ..hydro.history import exact_advance, exact_affine
-from .forces import fluid_affine, fluid_constants, history_value, masses, shear_at
+from ..tethers.free import free_step
+from ..tethers.helix import helix_step
+from ..tethers.hookean import hookean_step
+from ..tethers.stiff import stiff_step
+from .forces import fluid_affine, fluid_constants, fluid_model, history_value, masses, shear_at
 from .monitor import all_finite, bond_step, row_for_step, watch
 from .record import record
-from .step import extension, frame, position, predict, tether_start, tether_step
+from .step import extension, frame, position, predict, tether_start
 
 #: Milne's factor LTE ~ C (corrector - predictor) for order 1 (backward Euler, linear predictor) and order 2
 #: (BDF2, quadratic predictor; uniform-step constants -2/9 and 1: 2/9 / (1 + 2/9) = 2/11).
@@ -144,6 +151,7 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     dt = p[P_DT]
     m_eff, m_add = masses(p, flags)
     consts = fluid_constants(p, flags)
+    model = fluid_model(flags)
     save = max(1, flags[F_SAVE])
     if adaptive:
         nmax = int(p[P_NMAX])
@@ -178,7 +186,7 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     for i in range(N_G):
         gm[i] = gn[i]
     vm[0] = vn[0]
-    aff = fluid_affine(p, flags, consts, y0, s0, vn[0], 0.0, 0.0, 0.0, y0, 0.0)
+    aff = fluid_affine(model, consts, y0, s0, vn[0], 0.0, 0.0, 0.0, y0, 0.0)
     drag_x0 = aff[5] - aff[6] * vn[0]
     tension = 0.0
     if rodlike:  # radial balance on the rod (e_r = (0, 1)): the fluid force plus the centripetal force
@@ -217,6 +225,8 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     ym = y0
     diag[D_H_MIN] = math.inf
     diag[D_H_MAX] = 0.0
+    vx = vy = ten_new = ax = ay = jump = 0.0
+    ok = True
     while n < nmax:
         landed = False
         if adaptive:
@@ -234,7 +244,8 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             ord_eff = order if n_since_restart >= 1 else 1
             ratio = h / h_prev
             a0, a1, a2 = _bdf_coefficients(ord_eff, ratio)
-            predict(kind, gn, gm, ratio, ord_eff, gs)
+            gs[0], gs[1], gs[2], gs[3] = predict(kind, ratio, ord_eff, gn[0], gn[1], gn[2], gn[3], gm[0], gm[1],
+                                                 gm[2], gm[3])
             vlx = vn[0] if ord_eff < 2 else vn[0] + ratio * (vn[0] - vm[0])
             sn, cs, xs, ys = frame(kind, gs)
             t_new = (n + 1) * dt if not adaptive else t + h
@@ -255,22 +266,35 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                         ha = history_affine_o2(hw, hcoef, hz, hlast, hclock, hzeta, h, hb)
                 else:
                     ha = exact_affine(order, n, h, ew, edq, ecq, eqn, hb)
-            f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
-                p, flags, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
-            vx, vy, ten_new, ax, ay, ok, jump = tether_step(kind, tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
-                                                            vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
-            if order == 2 and ord_eff == 1:
-                # the first (backward Euler) step of the second-order scheme: one corrector pass with the geometry
-                # at the end of the step, so that its lag does not leave an O(h) error at t_1 (later steps
-                # extrapolate the geometry to second order)
-                for i in range(N_G):
-                    gs[i] = gnew[i]
-                sn, cs, xs, ys = frame(kind, gs)
-                vlx = vx
+            # the first (backward Euler) step of the second-order scheme takes a second pass with the geometry at
+            # the end of the step, so that its lag does not leave an O(h) error at t_1 (later steps extrapolate
+            # the geometry to second order)
+            n_pass = 2 if (order == 2 and ord_eff == 1) else 1
+            for i_pass in range(n_pass):
+                if i_pass == 1:
+                    for i in range(N_G):
+                        gs[i] = gnew[i]
+                    sn, cs, xs, ys = frame(kind, gs)
+                    vlx = vx
                 f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
-                    p, flags, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
-                vx, vy, ten_new, ax, ay, ok, jump = tether_step(kind, tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn,
-                                                                cs, vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                    model, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
+                # the tether's constraint step, by kind (a new kind adds its line here; each step lives with its
+                # tether in tetherflow.tethers and has the signature of tethers.stiff.stiff_step). The dispatch is
+                # written in the loop, not in a helper: a compiled helper that passes arrays on takes and drops a
+                # reference to each of them (an atomic operation) on every call.
+                if kind == KIND_STIFF:
+                    vx, vy, ten_new, ax, ay, ok, jump = stiff_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                   vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                elif kind == KIND_HOOKEAN:
+                    vx, vy, ten_new, ax, ay, ok, jump = hookean_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn,
+                                                                     cs, vn, vm, tension, f0x, f0y, mxx, mxy, myy,
+                                                                     gnew)
+                elif kind == KIND_HELIX:
+                    vx, vy, ten_new, ax, ay, ok, jump = helix_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                   vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                else:
+                    vx, vy, ten_new, ax, ay, ok, jump = free_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                  vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
             x_new, y_new = position(kind, gnew)
             if not adaptive:
                 break
@@ -322,7 +346,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
         for c in range(out.shape[1]):  # the step before this one (the stop-height row interpolates)
             prev[c] = out[last_row, c]
         n += 1
-        row, save = row_for_step(out, n, save)
+        row = (n + save - 1) // save
+        if row >= out.shape[0]:  # the buffer is full: thin it (a call only then, see the dispatch above)
+            row, save = row_for_step(out, n, save)
         last_row = row
         record(out, row, t_new, x_new, y_new, vx, vy, dsh - ctd * vx, -cnd * vy, fl, fb, bx, by, ax, ay, m_eff,
                m_add, ten_new, r, s_new, rho, eta, extension(kind, gnew, rest), surv)

@@ -1,34 +1,19 @@
-"""The tethers' constraint steps, dispatched by kind for the one loop (a small structured dispatch that numba
-compiles once; each step lives with its tether in :mod:`tetherflow.tethers`).
+"""The geometry of the tether kinds for the one loop: the start, the position and frame of the coordinates g, the
+extension column and the predicted coordinates, by kind (small dispatches that numba compiles once).
 
-Every step has the signature of :func:`tetherflow.tethers.stiff.stiff_step` and returns
-(vx, vy, tension, ax, ay, converged, extension jump). A new tether kind adds its line here and in
-:data:`tetherflow.tethers.REGISTRY`.
+The constraint steps live with their tethers in :mod:`tetherflow.tethers`; every step has the signature of
+:func:`tetherflow.tethers.stiff.stiff_step` and returns (vx, vy, tension, ax, ay, converged, extension jump). They
+are dispatched by kind in :func:`tetherflow.engine.loop.run_loop` itself (a compiled helper that passes arrays on
+to another call takes and drops a reference to each array, an atomic operation, on every call). A new tether kind
+adds its line there, here where its geometry differs, and in :data:`tetherflow.tethers.REGISTRY`.
 """
 
 from __future__ import annotations
 
 import math
 
-from .._codes import G_A, G_B, G_C, G_D, KIND_FREE, KIND_HELIX, KIND_HOOKEAN, KIND_STIFF
+from .._codes import G_A, G_B, G_C, KIND_FREE, KIND_HELIX, KIND_HOOKEAN, KIND_STIFF
 from .._jit import jit
-from ..tethers.free import free_step
-from ..tethers.helix import helix_step
-from ..tethers.hookean import hookean_step
-from ..tethers.stiff import stiff_step
-
-
-@jit
-def tether_step(kind, tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs, vn, vm, tn, f0x, f0y, mxx, mxy, myy, gout):
-    """The constraint step of tether ``kind`` (see the module doc)."""
-    if kind == KIND_STIFF:
-        return stiff_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs, vn, vm, tn, f0x, f0y, mxx, mxy, myy, gout)
-    if kind == KIND_HOOKEAN:
-        return hookean_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs, vn, vm, tn, f0x, f0y, mxx, mxy, myy,
-                            gout)
-    if kind == KIND_HELIX:
-        return helix_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs, vn, vm, tn, f0x, f0y, mxx, mxy, myy, gout)
-    return free_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs, vn, vm, tn, f0x, f0y, mxx, mxy, myy, gout)
 
 
 @jit
@@ -77,12 +62,19 @@ def extension(kind, g, rest):
 
 
 @jit
-def predict(kind, gn, gm, ratio, order, gs):
-    """The predicted coordinates of the new time: the old ones (first order) or the linear extrapolation
-    g_n + ratio (g_n - g_{n-1}), ratio = h_{n+1}/h_n (second order; exact for linear motion)."""
-    for i in range(gs.shape[0]):
-        gs[i] = gn[i] if order < 2 else gn[i] + ratio * (gn[i] - gm[i])
-    if kind != KIND_FREE and gs[G_B] <= 0.0:
-        gs[G_B] = gn[G_B]
-    if kind == KIND_HELIX and gs[G_D] != gs[G_D]:
-        gs[G_D] = gn[G_D]
+def predict(kind, ratio, order, n_a, n_b, n_c, n_d, m_a, m_b, m_c, m_d):
+    """The predicted coordinates (g_A, g_B, g_C, g_D) of the new time from the last two, g_n = (n_a, ..., n_d) and
+    g_{n-1} = (m_a, ..., m_d): the old ones (first order) or the linear extrapolation g_n + ratio (g_n - g_{n-1}),
+    ratio = h_{n+1}/h_n (second order; exact for linear motion). A polar radius that would not stay positive, or a
+    pilus' series stretch that is not a number, keeps its old value. (Scalars in and out: no array references.)"""
+    if order < 2:
+        return n_a, n_b, n_c, n_d
+    a = n_a + ratio * (n_a - m_a)
+    b = n_b + ratio * (n_b - m_b)
+    c = n_c + ratio * (n_c - m_c)
+    d = n_d + ratio * (n_d - m_d)
+    if kind != KIND_FREE and b <= 0.0:
+        b = n_b
+    if kind == KIND_HELIX and d != d:
+        d = n_d
+    return a, b, c, d

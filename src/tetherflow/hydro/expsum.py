@@ -553,28 +553,10 @@ def history_prepare(rates, dt_s, coef):
             coef[2, m] = (-em1 - x * dec) / (lam * lam)
 
 
-@jit
-def _older(weights, coef, z, c):
-    """sum_m w_m exp(-lambda_m h) Z_m[c]: the exp-sum part (all intervals up to t_n) of H(t_n + h). Four
-    independent partial sums (a fixed order, so the result is reproducible) break the chain of dependent adds."""
-    nm = weights.shape[0]
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    a3 = 0.0
-    zc = z[c]
-    c0 = coef[0]
-    m = 0
-    while m + 4 <= nm:
-        a0 += weights[m] * c0[m] * zc[m]
-        a1 += weights[m + 1] * c0[m + 1] * zc[m + 1]
-        a2 += weights[m + 2] * c0[m + 2] * zc[m + 2]
-        a3 += weights[m + 3] * c0[m + 3] * zc[m + 3]
-        m += 4
-    while m < nm:
-        a0 += weights[m] * c0[m] * zc[m]
-        m += 1
-    return (a0 + a1) + (a2 + a3)
+#: (The affine functions below sum the older intervals in their own loop instead of calling a helper, and return
+#: once: a compiled function that takes arrays and calls another (or, as measured here, returns from several
+#: places) takes and drops a reference to each array, an atomic operation, on every call, which cost more than the
+#: sum itself.)
 
 
 @jit
@@ -588,8 +570,25 @@ def history_affine_o1(weights, coef, z, last, clock, dt_s, b_out):
     ``coef`` must come from ``history_prepare(rates, dt_s, coef)``. Reads the state, writes only b_out.
     """
     a = 2.0 / math.sqrt(dt_s)
+    nm = weights.shape[0]
     for c in range(b_out.shape[0]):
-        b_out[c] = -a * last[0, c] + _older(weights, coef, z, c)
+        # four independent partial sums (a fixed order: reproducible) break the chain of dependent adds
+        p0 = 0.0
+        p1 = 0.0
+        p2 = 0.0
+        p3 = 0.0
+        m = 0
+        while m + 4 <= nm:
+            p0 += weights[m] * coef[0, m] * z[c, m]
+            p1 += weights[m + 1] * coef[0, m + 1] * z[c, m + 1]
+            p2 += weights[m + 2] * coef[0, m + 2] * z[c, m + 2]
+            p3 += weights[m + 3] * coef[0, m + 3] * z[c, m + 3]
+            m += 4
+        while m < nm:
+            p0 += weights[m] * coef[0, m] * z[c, m]
+            m += 1
+        acc = (p0 + p1) + (p2 + p3)
+        b_out[c] = -a * last[0, c] + acc
     return a
 
 
@@ -626,23 +625,37 @@ def history_affine_o2(weights, coef, z, last, clock, zeta, dt_s, b_out):
     n = clock[0]
     h = dt_s
     sh = math.sqrt(h)
-    if n < 0.5:
-        a = 2.0 / sh
-        for c in range(b_out.shape[0]):
-            b_out[c] = -a * last[0, c] + _older(weights, coef, z, c)
-        return a
-    hp = clock[2]
-    a_s = 2.0 * sh
-    a_c = (2.0 / 3.0) * h * sh
-    if n < 1.5:
-        acc = 0.0
-        for m in range(weights.shape[0]):
-            acc += weights[m] * coef[0, m] * zeta[m]
-        a_c += 2.0 * acc
-    den = h + hp
-    g = (a_s + a_c / den) / h
+    nm = weights.shape[0]
+    g = 2.0 / sh  # n = 0: the first interval is linear
+    k_s = 0.0
+    if n > 0.5:
+        a_s = 2.0 * sh
+        a_c = (2.0 / 3.0) * h * sh
+        if n < 1.5:
+            acc = 0.0
+            for m in range(nm):
+                acc += weights[m] * coef[0, m] * zeta[m]
+            a_c += 2.0 * acc
+        den = h + clock[2]
+        g = (a_s + a_c / den) / h
+        k_s = a_c / den
     for c in range(b_out.shape[0]):
-        b_out[c] = -g * last[0, c] - a_c * last[1, c] / den + _older(weights, coef, z, c)
+        # four independent partial sums (a fixed order: reproducible) break the chain of dependent adds
+        p0 = 0.0
+        p1 = 0.0
+        p2 = 0.0
+        p3 = 0.0
+        m = 0
+        while m + 4 <= nm:
+            p0 += weights[m] * coef[0, m] * z[c, m]
+            p1 += weights[m + 1] * coef[0, m + 1] * z[c, m + 1]
+            p2 += weights[m + 2] * coef[0, m + 2] * z[c, m + 2]
+            p3 += weights[m + 3] * coef[0, m + 3] * z[c, m + 3]
+            m += 4
+        while m < nm:
+            p0 += weights[m] * coef[0, m] * z[c, m]
+            m += 1
+        b_out[c] = -g * last[0, c] - k_s * last[1, c] + ((p0 + p1) + (p2 + p3))
     return g
 
 
