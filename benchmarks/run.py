@@ -27,10 +27,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import tetherflow as tf
-from tetherflow import _codes as K
-from tetherflow.engine import pack, time_step
-from tetherflow.engine.forces import buoyancy, drag_coefficients, masses
-from tetherflow.hydro.lift import lift_force
+from tetherflow.engine import effective_mass_kg, fluid_force, stop_height_m, time_step
 from tetherflow.reproduce.tables import compute_table
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -58,23 +55,18 @@ def timed(fn, repeat=1):
 
 
 def scipy_no_history(sc, rtol, atol_scale=1e-6):
-    """The stiff-tether model without the Basset force as an ODE in (theta, omega) for solve_ivp."""
-    dt, t_max = time_step(sc)
-    p, f, _ = pack(sc, dt, t_max)
-    m_eff, _ = masses(p, f)
-    r = p[K.P_R]
-    big_r = p[K.P_R0]
+    """The stiff-tether model without the Basset force as an ODE in (theta, omega) for solve_ivp, with the engine's
+    own fluid force (tetherflow.engine.fluid_force) and masses: only the time stepping differs."""
+    _, t_max = time_step(sc)
+    m_eff = effective_mass_kg(sc)
+    big_r = sc.start_distance_m
     s = sc.flow.shear_rate_1_s
-    d6 = 6 * math.pi * p[K.P_ETA] * r
-    fb = buoyancy(p, f)
+    stop_y = stop_height_m(sc)
+    force = fluid_force(sc)
 
     def fluid(th, om):
         sn, cs = math.sin(th), math.cos(th)
-        y = big_r * cs
-        c_s, c_t, c_n = drag_coefficients(y / r, f)
-        vx, vy = big_r * om * cs, -big_r * om * sn
-        fx = d6 * (c_s * s * y - c_t * vx)
-        fy = -d6 * c_n * vy + fb + (lift_force(p[K.P_RHOF], r, y, s, s * y - vx) if f[K.F_LIFT] else 0.0)
+        fx, fy = force(big_r * cs, big_r * om * cs, -big_r * om * sn, s)
         return fx, fy, sn, cs
 
     def rhs(t, z):
@@ -82,7 +74,7 @@ def scipy_no_history(sc, rtol, atol_scale=1e-6):
         return [z[1], (fx * cs - fy * sn) / (m_eff * big_r)]
 
     def wall(t, z):
-        return big_r * math.cos(z[0]) - p[K.P_STOPY]
+        return big_r * math.cos(z[0]) - stop_y
 
     wall.terminal = True
     sol = solve_ivp(rhs, (0, t_max), [0.0, s], method="Radau", rtol=rtol,
@@ -124,6 +116,36 @@ def versus_scipy(spt, extrapolate, ref):
         if e <= err:
             return eng_s, err, s_s, rtol, e
     return eng_s, err, None, None, None
+
+
+def peak_to_target(target=1e-6, quick=False):
+    """The Table 1 case S = 1000 1/s with the Basset force (default scheme, uniform steps): the fewest steps per 1/S
+    (from a doubling ladder) whose peak tension is within ``target`` relative of a converged run (10^6 steps, or
+    5 10^5 with --quick; the two agree to ~1e-12), and the engine time of that run (best of 5: simulate() as a
+    whole, and the compiled loop alone)."""
+    def sc(spt):
+        return tf.presets.scenario(shear_rate="1000 1/s", numerics=tf.Numerics(steps_per_shear_time=spt))
+
+    ref_spt = 125000 if quick else 250000
+    ref = tf.simulate(sc(ref_spt))
+    t_ref = ref.info["peak"][1]
+    for spt in (60, 125, 250, 500, 1000, 2000, 4000, 8000):
+        s = sc(spt)
+        tr = tf.simulate(s)  # untimed: this step's history kernel is built or read from the disk cache
+        err = abs(tr.info["peak"][1] - t_ref) / abs(t_ref)
+        if err <= target:
+            best, kern = math.inf, math.inf
+            for _ in range(5):
+                t0 = time.perf_counter()
+                tr = tf.simulate(s)
+                best = min(best, time.perf_counter() - t0)
+                kern = min(kern, tr.info["kernel_seconds"])
+            return {"target": target, "steps_per_shear_time": spt, "steps": tr.info["steps"], "engine_s": best,
+                    "kernel_s": kern, "peak_rel_error": err, "peak_n": tr.info["peak"][1],
+                    "reference_peak_n": t_ref, "reference_steps": ref.info["steps"],
+                    "n_exp_modes": tr.info["n_exp_modes"]}
+    return {"target": target, "steps_per_shear_time": None, "steps": None, "engine_s": None, "kernel_s": None,
+            "peak_rel_error": None, "reference_steps": ref.info["steps"]}
 
 
 def main(argv=None):
@@ -230,6 +252,8 @@ def main(argv=None):
              "orders": [math.log2(errs[i] / errs[i + 1]) for i in range(len(errs) - 1)],
              "note": "uniform steps are capped at 1.5 by the t^(3/2) start singularity; adaptive steps give 2"}
 
+    peak = peak_to_target(quick=args.quick)
+
     tables = {}
     for h in ("exp", "l1"):
         num = tf.Numerics(history=h)
@@ -239,7 +263,8 @@ def main(argv=None):
         tables[h] = time.perf_counter() - t0
 
     if args.json:
-        print(json.dumps({"cases": cases, "tables_1_and_2_s": tables, "accuracy": accuracy, "order": order}))
+        print(json.dumps({"cases": cases, "tables_1_and_2_s": tables, "accuracy": accuracy, "order": order,
+                          "table1_basset_peak": peak}))
         return
     head = (f"{'steps':>8} {'fast (s)':>10} {'us/step':>8} {'L1 ref (s)':>11} {'speed-up':>9} {'max rel diff':>13}")
     print("Scenario: Table 1 case, r = 1 um, L = 2 um, S = 1000 1/s, zakrisson2015, stiff tether")
@@ -278,6 +303,11 @@ def main(argv=None):
         print(f"{a['target']:>8.0e} {f(a['engine_s'], '.4g'):>10} {f(a['engine_error'], '.2e'):>9} "
               f"{f(a['scipy_s'], '.4g'):>10} {f(a['scipy_error'], '.2e'):>9} "
               f"{f(a['speedup_vs_scipy'], '.1f') + 'x':>9}")
+    print()
+    print(f"Table 1 case with the Basset force (S = 1000 1/s, default scheme, uniform steps), peak tension to "
+          f"{peak['target']:g} relative: {peak['steps']} steps ({peak['steps_per_shear_time']} per 1/S), engine "
+          f"{1e3 * peak['engine_s']:.3f} ms ({1e3 * peak['kernel_s']:.3f} ms in the loop), error "
+          f"{f(peak['peak_rel_error'], '.2e')} against {peak['reference_steps']} steps")
     print()
     print(f"Order of the default scheme ({order['scheme']}) on {order['case']}: "
           + ", ".join(f"{o:.2f}" for o in order["orders"]) + f" ({order['note']})")

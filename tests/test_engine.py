@@ -283,3 +283,31 @@ def test_richardson_extrapolation_removes_the_leading_error(scheme, expected):
         plain = tf.simulate(base.replace(numerics=dataclasses.replace(num, steps_per_shear_time=200)))
         assert abs(ex.peak()[1] - fine.peak()[1]) < 0.2 * abs(plain.peak()[1] - fine.peak()[1])
         assert ex.end_time == pytest.approx(fine.end_time, rel=2e-4)
+
+
+def test_fluid_force_is_the_engines_quasi_steady_force():
+    """engine.fluid_force (the peers' entry to the engine's own fluid force): with every wall correction and the
+    lift off it is Stokes' drag plus buoyancy minus weight exactly; with the paper's choices the wall factors are
+    f*(2h) on the slip and Schaffer's normal factor, and a sphere held at contact feels the Cherukat-McLaughlin
+    lift 9.288 rho_f S^2 r^4 (hydro/lift.py)."""
+    from tetherflow.engine import effective_mass_kg, fluid_force, stop_height_m
+
+    r, eta, rho_f, rho_s, s = 1e-6, 1e-3, 1000.0, 1070.0, 1000.0
+    plain = tf.ForceModel(parallel=False, normal=False, lift=False)
+    sc = tf.Scenario(cell=tf.Cell(r, rho_s), flow=tf.Flow(s), tether=tf.Stiff(2e-6), forces=plain,
+                     fluid=tf.Fluid(rho_f, eta))
+    d6, vol = 6 * math.pi * eta * r, 4 / 3 * math.pi * r**3
+    y, vx, vy = 2.5e-6, 1e-4, -3e-5
+    fx, fy = fluid_force(sc)(y, vx, vy, s)
+    assert fx == pytest.approx(d6 * (s * y - vx), rel=1e-13)
+    assert fy == pytest.approx(-d6 * vy + (rho_f - rho_s) * vol * 9.81, rel=1e-13)
+    assert effective_mass_kg(sc) == pytest.approx((rho_s + 0.5 * rho_f) * vol, rel=1e-14)
+    assert stop_height_m(sc) == pytest.approx(1.2 * r, rel=1e-14)
+
+    paper = sc.replace(forces=tf.ForceModel(lift=False, buoyancy=False))  # zakrisson2015 wall factors
+    fx, fy = fluid_force(paper)(y, vx, vy, s)
+    assert fx == pytest.approx(d6 * gcb_shear_factor(2 * y / r) * (s * y - vx), rel=1e-13)
+    assert fy == pytest.approx(-d6 * schaffer_normal(y / r) * vy, rel=1e-13)
+
+    lift_only = sc.replace(forces=tf.ForceModel(parallel=False, normal=False, buoyancy=False))
+    assert fluid_force(lift_only)(r, 0.0, 0.0, s)[1] == pytest.approx(9.288 * rho_f * s**2 * r**4, rel=1e-3)

@@ -26,10 +26,11 @@ from ..result import Trajectory
 from ..scenario import Scenario, model_code
 from ..tethers import HelixPilus, Hookean, Stiff
 from ..validation import ParameterError
+from .forces import fluid_affine, fluid_constants, fluid_model, masses
 from .loop import run_loop
 
-__all__ = ["check_cost", "cost", "invalid_reasons", "natural_time_s", "pack", "simulate", "time_scales",
-           "time_step", "validity_warnings"]
+__all__ = ["check_cost", "cost", "effective_mass_kg", "fluid_force", "invalid_reasons", "natural_time_s", "pack",
+           "simulate", "stop_height_m", "time_scales", "time_step", "validity_warnings"]
 
 
 def shear_table(scenario: Scenario):
@@ -175,6 +176,37 @@ def pack(scenario: Scenario, dt: float, t_max: float):
     f[K.F_ADAPTIVE] = num.adaptive
     f[K.F_KIND] = scenario.tether.CODE
     return p, f, scenario.tether.pack()
+
+
+def stop_height_m(scenario: Scenario) -> float:
+    """The height of the centre (m) at which a run stops (physics.md §1), as the loop receives it (its parameter
+    P_STOPY): the scenario's own stop height where it has one, else STOP_HEIGHT_RADII radii."""
+    p, _, _ = pack(scenario, 1.0, 1.0)
+    return float(p[K.P_STOPY])
+
+
+def effective_mass_kg(scenario: Scenario) -> float:
+    """m_eff = m + m_A (kg) of the sphere as the engine integrates it (physics.md §2; 0 with inertia off)."""
+    p, f, _ = pack(scenario, 1.0, 1.0)
+    return float(masses(p, f)[0])
+
+
+def fluid_force(scenario: Scenario):
+    """The quasi-steady fluid force of the scenario as a function ``force(y_m, vx_m_s, vy_m_s, shear_rate_1_s) ->
+    (F_x, F_y)`` in N: wall-corrected drag, lift and buoyancy minus weight on the sphere with its centre at height
+    y moving with (vx, vy), as the scenario's ForceModel chooses them (physics.md §3.1-3.3), without the Basset
+    history and the inertia. It evaluates the engine's own :func:`~tetherflow.engine.forces.fluid_affine` (one
+    implementation), for peers such as an ODE solver of the history-free model; the switches are read once here."""
+    p, f, _ = pack(scenario, 1.0, 1.0)
+    f[K.F_BASSET] = 0
+    model, consts = fluid_model(f), fluid_constants(p, f)
+
+    def force(y_m, vx_m_s, vy_m_s, shear_rate_1_s):
+        f0x, f0y, mxx, mxy, myy, *_ = fluid_affine(model, consts, y_m, shear_rate_1_s, vx_m_s, 0.0, 0.0, 0.0, y_m,
+                                                   0.0)
+        return f0x + mxx * vx_m_s + mxy * vy_m_s, f0y + myy * vy_m_s
+
+    return force
 
 
 def history_buffers(scenario: Scenario, n_max: int, h_min: float, t_max: float):
