@@ -112,15 +112,17 @@ def _bdf_coefficients(order, ratio):
 
 
 @jit
-def _extrapolate(order, t, ta, ya, tb, yb, tc, yc):
-    """The polynomial through the last accepted (order + 1) points, at t: linear through (tb, yb), (tc, yc), or
-    quadratic through (ta, ya), (tb, yb), (tc, yc)."""
+def _extrapolation_weights(order, t, ta, tb, tc):
+    """(la, lb, lc): the polynomial through the last accepted (order + 1) points at t is la y_a + lb y_b + lc y_c,
+    linear through (tb, yb), (tc, yc) (la = 0), or quadratic through the three (Lagrange). The weights depend on the
+    times only, so one set serves every quantity the error test extrapolates."""
     if order < 2:
-        return yc + (yc - yb) * (t - tc) / (tc - tb)
+        r = (t - tc) / (tc - tb)
+        return 0.0, -r, 1.0 + r
     la = (t - tb) * (t - tc) / ((ta - tb) * (ta - tc))
     lb = (t - ta) * (t - tc) / ((tb - ta) * (tb - tc))
     lc = (t - ta) * (t - tb) / ((tc - ta) * (tc - tb))
-    return la * ya + lb * yb + lc * yc
+    return la, lb, lc
 
 
 @jit(nogil=True)
@@ -221,6 +223,7 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     stop = STOP_TIME
     n = 0
     last_row = 0
+    prev_row = 0
     yn = y0
     ym = y0
     diag[D_H_MIN] = math.inf
@@ -304,12 +307,13 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 sy = atol_x + rtol * max(abs(y_new), rest)
                 st_ = atol_t + rtol * abs(ten_new)
                 cm = MILNE_C1 if ord_eff < 2 else MILNE_C2
-                ex = abs(x_new - _extrapolate(ord_eff, t_new, mt[0], mx[0], mt[1], mx[1], mt[2], mx[2])) / sx
-                ey = abs(y_new - _extrapolate(ord_eff, t_new, mt[0], my[0], mt[1], my[1], mt[2], my[2])) / sy
-                et = abs(ten_new - _extrapolate(ord_eff, t_new, mt[0], mT[0], mt[1], mT[1], mt[2], mT[2])) / st_
+                la, lb, lc = _extrapolation_weights(ord_eff, t_new, mt[0], mt[1], mt[2])
+                ex = abs(x_new - (la * mx[0] + lb * mx[1] + lc * mx[2])) / sx
+                ey = abs(y_new - (la * my[0] + lb * my[1] + lc * my[2])) / sy
+                et = abs(ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2])) / st_
                 sv_ = atol_v + rtol * math.sqrt(vx * vx + vy * vy)
-                evx = abs(vx - _extrapolate(ord_eff, t_new, mt[0], mvx[0], mt[1], mvx[1], mt[2], mvx[2])) / sv_
-                evy = abs(vy - _extrapolate(ord_eff, t_new, mt[0], mvy[0], mt[1], mvy[1], mt[2], mvy[2])) / sv_
+                evx = abs(vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2])) / sv_
+                evy = abs(vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2])) / sv_
                 err = cm * max(ex, ey, et, evx, evy)
                 if not (err == err):  # NaN: the step failed; retry smaller, the finiteness test catches the rest
                     err = 1e6
@@ -343,12 +347,18 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             surv = bond_step(bq, bq_prev, diag, tension, ten_new, h, bint, bsrc, bdst, blogk0, ba, bb, bwork, brow)
         watch(diag, t, tension, h * math.sqrt(vx * vx + vy * vy) / rest, y_new, vx, vy, s_new, r, rho, eta,
               lift_on)
-        for c in range(out.shape[1]):  # the step before this one (the stop-height row interpolates)
-            prev[c] = out[last_row, c]
+        # the row of the step before this one (the stop-height row interpolates from it): copied to prev only when
+        # it is about to be overwritten (a stride > 1) or dropped (thinning), else read from its row at the end
         n += 1
         row = (n + save - 1) // save
-        if row >= out.shape[0]:  # the buffer is full: thin it (a call only then, see the dispatch above)
-            row, save = row_for_step(out, n, save)
+        if row >= out.shape[0] or row == last_row:
+            for c in range(out.shape[1]):
+                prev[c] = out[last_row, c]
+            prev_row = -1
+            if row >= out.shape[0]:  # the buffer is full: thin it (a call only then, see the dispatch above)
+                row, save = row_for_step(out, n, save)
+        else:
+            prev_row = last_row
         last_row = row
         record(out, row, t_new, x_new, y_new, vx, vy, dsh - ctd * vx, -cnd * vy, fl, fb, bx, by, ax, ay, m_eff,
                m_add, ten_new, r, s_new, rho, eta, extension(kind, gnew, rest), surv)
@@ -413,6 +423,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     else:
         if adaptive:
             diag[D_STEP_LIMIT] = 1.0
+    if prev_row >= 0:
+        for c in range(out.shape[1]):
+            prev[c] = out[prev_row, c]
     diag[D_STEPS] = n
     diag[D_SAVE] = save
     return (n + save - 1) // save + 1, stop
