@@ -209,7 +209,9 @@ def main(argv=None):
     accuracy = []
     for target in (1e-4, 1e-6, 1e-8):
         found = None
-        for rtol in (target * 10, target * 3, target, target / 3, target / 10, target / 30, target / 100):
+        # (for the stiff rod numerics.rtol bounds the position; its tension error is ~1e2-1e3 rtol, so the ladder
+        # goes down to target / 1e5)
+        for rtol in target * np.geomspace(10.0, 1e-5, 19):
             num = tf.Numerics(adaptive=True, rtol=rtol)
             sc = tf.presets.scenario(shear_rate=1000.0, numerics=num)
             sc = sc.replace(forces=sc.forces.variant("no_basset"))
@@ -217,7 +219,7 @@ def main(argv=None):
             e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)
             e_err = error_vs_reference(tr.t[:-1], tr.tension[:-1], ref)
             if e_err <= target:
-                found = (e_s, e_err)
+                found = (e_s, e_err, float(rtol), tr.info["steps"])
                 break
         sc_plain = scenario(250, basset=False)
         s_found = None
@@ -229,7 +231,9 @@ def main(argv=None):
                 s_found = (s_s, s_err)
                 break
         accuracy.append({"target": target, "engine_s": found[0] if found else None,
-                         "engine_error": found[1] if found else None, "scipy_s": s_found[0] if s_found else None,
+                         "engine_error": found[1] if found else None,
+                         "engine_rtol": found[2] if found else None, "engine_steps": found[3] if found else None,
+                         "scipy_s": s_found[0] if s_found else None,
                          "scipy_error": s_found[1] if s_found else None,
                          "speedup_vs_scipy": (s_found[0] / found[0]) if (found and s_found) else None})
 

@@ -15,7 +15,8 @@ Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``)
 velocity and tension (the stiff rod: of its position only, see the error test) is estimated by Milne's device (the
 corrector against the polynomial extrapolation of the last accepted steps, LTE ~ C (y_c - y_p), C = 1/2 for
 order 1 and 2/11 for BDF2), a step whose error exceeds the tolerance is rejected (nothing is advanced until a
-step is accepted) and the next step follows a PI controller (h' = h 0.9 e^(-0.7/(p+1)) e_prev^(0.4/(p+1)), within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
+step is accepted) and the next step follows a PI controller (h' = h 0.9 e^(-0.7/(p+1)) e_prev^(0.4/(p+1)),
+within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
 of S(t) and restart at first order there.
 
 The history modes are advanced, the bond carried, the peak and the diagnostics accumulated and a row recorded at
