@@ -209,9 +209,9 @@ def main(argv=None):
     accuracy = []
     for target in (1e-4, 1e-6, 1e-8):
         found = None
-        # (for the stiff rod numerics.rtol bounds the position; its tension error is ~1e2-1e3 rtol, so the ladder
-        # goes down to target / 1e5)
-        for rtol in target * np.geomspace(10.0, 1e-5, 19):
+        # (rtol bounds the local error of a step: the error of the run is ~1e2-1e3 rtol on this case, so the
+        # ladder goes down to target / 1e4, within numerics.rtol >= 1e-12)
+        for rtol in sorted(set(np.maximum(target * np.geomspace(10.0, 1e-4, 16), 1e-12).tolist()), reverse=True):
             num = tf.Numerics(adaptive=True, rtol=rtol)
             sc = tf.presets.scenario(shear_rate=1000.0, numerics=num)
             sc = sc.replace(forces=sc.forces.variant("no_basset"))

@@ -12,11 +12,11 @@ Schemes (``flags[F_SCHEME]``):
   quadratic interpolant (Daitche 2013). Second order; the first step is backward Euler.
 
 Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``): the local error of position,
-velocity and tension (the stiff rod: of its position only, see the error test) is estimated by Milne's device (the
-corrector against the polynomial extrapolation of the last accepted steps, LTE ~ C (y_c - y_p), C = 1/2 for
-order 1 and 2/11 for BDF2), a step whose error exceeds the tolerance is rejected (nothing is advanced until a
-step is accepted) and the next step follows a PI controller (h' = h 0.9 e^(-0.7/(p+1)) e_prev^(0.4/(p+1)),
-within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
+velocity and tension (the stiff rod: with its frame at the end of the step, see n_pass) is estimated by Milne's
+device (the corrector against the polynomial extrapolation of the last accepted steps, LTE ~ C (y_c - y_p),
+C = 1/2 for order 1 and 2/11 for BDF2), a step whose error exceeds the tolerance is rejected (nothing is advanced
+until a step is accepted) and the next step follows a PI controller (h' = h 0.9 e^(-0.7/(p+1))
+e_prev^(0.4/(p+1)), within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
 of S(t) and restart at first order there.
 
 The history modes are advanced, the bond carried, the peak and the diagnostics accumulated and a row recorded at
@@ -272,8 +272,15 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                     ha = exact_affine(order, n, h, ew, edq, ecq, eqn, hb)
             # the first (backward Euler) step of the second-order scheme takes a second pass with the geometry at
             # the end of the step, so that its lag does not leave an O(h) error at t_1 (later steps extrapolate
-            # the geometry to second order)
-            n_pass = 2 if (order == 2 and ord_eff == 1) else 1
+            # the geometry to second order). Adaptive steps of the stiff rod take it at every step: the rod's
+            # velocity and tension are evaluated in the frame of the step, and where the inertial time is far
+            # below the step its omega is that frame's quasi-static value, so the extrapolated frame leaves an
+            # O(h_n^2) offset between steps that Milne's estimate sees whatever the next step (measured on the
+            # history-free Table 1 case, rtol 1e-6: the tension's estimate stayed at ~6 tolerances from h = 5e-6 s
+            # down to h_min, steps collapsed there every ~40 steps, 901 rejected for 1255 accepted, and the run
+            # came back 'invalid'). With the frame at the end of the step: no rejections, status ok, 4x fewer
+            # steps at equal error.
+            n_pass = 2 if (order == 2 and ord_eff == 1) or (adaptive and kind == KIND_STIFF) else 1
             for i_pass in range(n_pass):
                 if i_pass == 1:
                     for i in range(N_G):
@@ -311,21 +318,11 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 la, lb, lc = _extrapolation_weights(ord_eff, t_new, mt[0], mt[1], mt[2])
                 ex = abs(x_new - (la * mx[0] + lb * mx[1] + lc * mx[2])) / sx
                 ey = abs(y_new - (la * my[0] + lb * my[1] + lc * my[2])) / sy
-                if kind == KIND_STIFF:
-                    # the rod's velocity and tension are evaluated in the predicted frame, and where the inertial
-                    # time is far below the step its omega is the quasi-static value of that frame too: an O(h_n^2)
-                    # offset from the last state that no smaller next step removes. Measured (history-free Table 1
-                    # case, rtol 1e-6): the tension's estimate stayed at ~6 tolerances and the speed's at ~1.5 from
-                    # h = 5e-6 s down to ~1e-7 s, steps collapsed to h_min every ~40 steps and the run was marked
-                    # invalid. The rod's test takes the position (x, y), whose local error is O(h^3) as Milne's
-                    # device assumes; the tension and speed are then second order through it.
-                    err = cm * max(ex, ey)
-                else:
-                    et = abs(ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2])) / st_
-                    sv_ = atol_v + rtol * math.sqrt(vx * vx + vy * vy)
-                    evx = abs(vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2])) / sv_
-                    evy = abs(vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2])) / sv_
-                    err = cm * max(ex, ey, et, evx, evy)
+                et = abs(ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2])) / st_
+                sv_ = atol_v + rtol * math.sqrt(vx * vx + vy * vy)
+                evx = abs(vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2])) / sv_
+                evy = abs(vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2])) / sv_
+                err = cm * max(ex, ey, et, evx, evy)
                 if not (err == err):  # NaN: the step failed; retry smaller, the finiteness test catches the rest
                     err = 1e6
             if err <= 1.0 or h <= h_min * (1.0 + 1e-12):
