@@ -553,10 +553,9 @@ def history_prepare(rates, dt_s, coef):
             coef[2, m] = (-em1 - x * dec) / (lam * lam)
 
 
-#: (The affine functions below sum the older intervals in their own loop instead of calling a helper, and return
-#: once: a compiled function that takes arrays and calls another (or, as measured here, returns from several
-#: places) takes and drops a reference to each array, an atomic operation, on every call, which cost more than the
-#: sum itself.)
+#: (The affine functions below sum the older intervals in their own loop instead of calling a helper: a compiled
+#: function that takes arrays and calls another (or, as measured here, branches into blocks that hold loops) takes
+#: and drops a reference to each array, an atomic operation, on every call, which cost more than the sum itself.)
 
 
 @jit
@@ -626,19 +625,18 @@ def history_affine_o2(weights, coef, z, last, clock, zeta, dt_s, b_out):
     h = dt_s
     sh = math.sqrt(h)
     nm = weights.shape[0]
-    g = 2.0 / sh  # n = 0: the first interval is linear
-    k_s = 0.0
-    if n > 0.5:
-        a_s = 2.0 * sh
-        a_c = (2.0 / 3.0) * h * sh
-        if n < 1.5:
-            acc = 0.0
-            for m in range(nm):
-                acc += weights[m] * coef[0, m] * zeta[m]
-            a_c += 2.0 * acc
-        den = h + clock[2]
-        g = (a_s + a_c / den) / h
-        k_s = a_c / den
+    # (written with selects and a loop of variable length instead of nested branches: with the branches numba
+    # kept a reference count on each of the seven arrays per call, measured 7 atomic operations per step)
+    nz = nm if (n > 0.5 and n < 1.5) else 0  # the interval-1 upgrade, at the second step only
+    acc = 0.0
+    for m in range(nz):
+        acc += weights[m] * coef[0, m] * zeta[m]
+    a_s = 2.0 * sh
+    a_c = (2.0 / 3.0) * h * sh + 2.0 * acc
+    den = h + clock[2]
+    first = n < 0.5  # n = 0: the first interval is linear
+    g = 2.0 / sh if first else (a_s + a_c / den) / h
+    k_s = 0.0 if first else a_c / den
     for c in range(b_out.shape[0]):
         # four independent partial sums (a fixed order: reproducible) break the chain of dependent adds
         p0 = 0.0
