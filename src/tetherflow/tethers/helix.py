@@ -24,7 +24,7 @@ from .base import Key, Tether
 TP_UMAX, TP_DL, TP_DXAB, TP_KAB0, TP_FSS, TP_KBT, TP_KSER = 0, 1, 2, 3, 4, 5, 6
 
 
-@jit
+@jit(inline="always")
 def uncoil_speed(t, kab0, fss, dl, dxab, kbt):
     """Sticky-chain uncoiling speed du/dt (m/s) at tension t (N) (physics.md §4; Andersson et al. 2007).
 
@@ -39,7 +39,7 @@ def uncoil_speed(t, kab0, fss, dl, dxab, kbt):
     return dl * (kab - kba)
 
 
-@jit
+@jit(inline="always")
 def uncoil_speed_slope(t, kab0, fss, dl, dxab, kbt):
     """d(du/dt)/dT (m/s/N), > 0."""
     a = min(t * dxab / kbt, C.EXP_ARG_CAP)
@@ -48,7 +48,7 @@ def uncoil_speed_slope(t, kab0, fss, dl, dxab, kbt):
     return dl * (kab0 * math.exp(a) * dxab / kbt + kss * math.exp(b) * (dl - dxab) / kbt)
 
 
-@jit
+@jit(inline="always")
 def solve_tension(c0, c1, t_guess, kab0, fss, dl, dxab, kbt):
     """Root T >= 0 of g(T) = c0 - c1 T - du/dt(T) (c1 > 0, g decreasing): (T, converged).
 
