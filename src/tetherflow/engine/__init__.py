@@ -26,10 +26,11 @@ from ..result import Trajectory
 from ..scenario import Scenario, model_code
 from ..tethers import HelixPilus, Hookean, Stiff
 from ..validation import ParameterError
+from .forces import fluid_affine, fluid_constants, fluid_model, masses
 from .loop import run_loop
 
-__all__ = ["check_cost", "cost", "invalid_reasons", "natural_time_s", "pack", "simulate", "time_scales",
-           "time_step", "validity_warnings"]
+__all__ = ["check_cost", "cost", "effective_mass_kg", "fluid_force", "invalid_reasons", "natural_time_s", "pack",
+           "simulate", "stop_height_m", "time_scales", "time_step", "validity_warnings"]
 
 
 def shear_table(scenario: Scenario):
@@ -175,6 +176,37 @@ def pack(scenario: Scenario, dt: float, t_max: float):
     f[K.F_ADAPTIVE] = num.adaptive
     f[K.F_KIND] = scenario.tether.CODE
     return p, f, scenario.tether.pack()
+
+
+def stop_height_m(scenario: Scenario) -> float:
+    """The height of the centre (m) at which a run stops (physics.md §1), as the loop receives it (its parameter
+    P_STOPY): the scenario's own stop height where it has one, else STOP_HEIGHT_RADII radii."""
+    p, _, _ = pack(scenario, 1.0, 1.0)
+    return float(p[K.P_STOPY])
+
+
+def effective_mass_kg(scenario: Scenario) -> float:
+    """m_eff = m + m_A (kg) of the sphere as the engine integrates it (physics.md §2; 0 with inertia off)."""
+    p, f, _ = pack(scenario, 1.0, 1.0)
+    return float(masses(p, f)[0])
+
+
+def fluid_force(scenario: Scenario):
+    """The quasi-steady fluid force of the scenario as a function ``force(y_m, vx_m_s, vy_m_s, shear_rate_1_s) ->
+    (F_x, F_y)`` in N: wall-corrected drag, lift and buoyancy minus weight on the sphere with its centre at height
+    y moving with (vx, vy), as the scenario's ForceModel chooses them (physics.md §3.1-3.3), without the Basset
+    history and the inertia. It evaluates the engine's own :func:`~tetherflow.engine.forces.fluid_affine` (one
+    implementation), for peers such as an ODE solver of the history-free model; the switches are read once here."""
+    p, f, _ = pack(scenario, 1.0, 1.0)
+    f[K.F_BASSET] = 0
+    model, consts = fluid_model(f), fluid_constants(p, f)
+
+    def force(y_m, vx_m_s, vy_m_s, shear_rate_1_s):
+        f0x, f0y, mxx, mxy, myy, *_ = fluid_affine(model, consts, y_m, shear_rate_1_s, vx_m_s, 0.0, 0.0, 0.0, y_m,
+                                                   0.0)
+        return f0x + mxx * vx_m_s + mxy * vy_m_s, f0y + myy * vy_m_s
+
+    return force
 
 
 def history_buffers(scenario: Scenario, n_max: int, h_min: float, t_max: float):
@@ -352,7 +384,8 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     if stop == K.STOP_WALL and steps >= 1:
         _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag)
     names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
-    data = {name: np.ascontiguousarray(out[:, i]) for i, name in enumerate(names)}
+    cols = _columns(out)
+    data = {name: cols[i] for i, name in enumerate(names)}
     reason = K.STOP_REASONS[int(stop)]
     last_t, last_f = float(out[-1, K.C_T]), float(out[-1, K.C_TEN])
     pk_t, pk_f = float(diag[K.D_PEAK_TIME]), float(diag[K.D_PEAK_T])
@@ -375,6 +408,19 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     traj.invalid = invalid_reasons(traj)
     traj.status = "invalid" if traj.invalid else "ok"
     return traj
+
+
+#: Rows per block of :func:`_columns`' transpose (a block of rows stays in the cache while it is spread out).
+TRANSPOSE_BLOCK_ROWS = 4096
+
+
+def _columns(out: np.ndarray) -> np.ndarray:
+    """The (rows, N_COLS) output of the loop as (N_COLS, rows), each column contiguous: transposed by blocks of rows,
+    one pass over the memory (a strided copy per column reads the whole buffer once per column, ~7x slower)."""
+    cols = np.empty((out.shape[1], out.shape[0]))
+    for k in range(0, out.shape[0], TRANSPOSE_BLOCK_ROWS):
+        cols[:, k : k + TRANSPOSE_BLOCK_ROWS] = out[k : k + TRANSPOSE_BLOCK_ROWS].T
+    return cols
 
 
 #: How often a progress callback is called while the loop runs, s.
@@ -440,7 +486,11 @@ def invalid_reasons(traj: Trajectory) -> list[str]:
     sc = traj.scenario
     dg = traj.info.get("diagnostics", {})
     out = []
-    bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]
+    # one sum per column first (NaN and inf propagate; an overflow only sends it to the exact test)
+    if math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
+        bad = []
+    else:
+        bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]
     if traj.stop_reason == "non_finite" or bad:
         out.append(f"non_finite: the integration produced non-finite values ({', '.join(bad) or 'state'}); the "
                    "numbers of this run are not usable")
@@ -491,14 +541,21 @@ def _validity_warnings(traj: Trajectory) -> list[str]:
     ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
     if not ok.any():
         ok[0] = True
-    re = np.where(ok & np.isfinite(traj["reynolds"]), traj["reynolds"], -np.inf)
+    # the loop keeps the largest Reynolds number and lift ratio of every step (>= those of the kept rows): the
+    # rows are searched for where only when that maximum passes the threshold
+    # (not for an extrapolated result, whose rows are combinations of two runs)
+    dg = {} if "extrapolated" in traj.info else traj.info.get("diagnostics", {})
+    if not dg.get("max_reynolds", math.inf) <= C.REYNOLDS_WARN:
+        re = np.where(ok & np.isfinite(traj["reynolds"]), traj["reynolds"], -np.inf)
+    else:
+        re = np.array([-np.inf])
     if re.max() > C.REYNOLDS_WARN:
         i = int(np.argmax(re))
         w.append(
             f"reynolds: particle Reynolds number reaches {re[i]:.3g} at t = {traj.t[i]:.4g} s, above "
             f"{C.REYNOLDS_WARN:g}: the additive low-Re force model is outside its validated range"
         )
-    if sc.forces.lift:
+    if sc.forces.lift and not dg.get("max_lift_ratio", math.inf) <= C.LIFT_VALIDITY_RATIO:
         nu = sc.fluid.kinematic_viscosity_m2_s
         y = traj["y"]
         s = sc.flow.rate_at(traj.t)

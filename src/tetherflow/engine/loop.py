@@ -11,11 +11,12 @@ Schemes (``flags[F_SCHEME]``):
   velocity extrapolated linearly from the last two steps (second order, no iteration), and the history with the
   quadratic interpolant (Daitche 2013). Second order; the first step is backward Euler.
 
-Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``): the local error of position and
-tension is estimated by Milne's device (the corrector against the polynomial extrapolation of the last accepted
-steps, LTE ~ C (y_c - y_p), C = 1/2 for order 1 and 2/11 for BDF2), a step whose error exceeds the tolerance is
-rejected (nothing is advanced until a step is accepted) and the next step follows a PI controller
-(h' = h 0.9 e^(-0.7/(p+1)) e_prev^(0.4/(p+1)), within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
+Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``): the local error of position,
+velocity and tension (the stiff rod: with its frame at the end of the step, see n_pass) is estimated by Milne's
+device (the corrector against the polynomial extrapolation of the last accepted steps, LTE ~ C (y_c - y_p),
+C = 1/2 for order 1 and 2/11 for BDF2), a step whose error exceeds the tolerance is rejected (nothing is advanced
+until a step is accepted) and the next step follows a PI controller (h' = h 0.9 e^(-0.7/(p+1))
+e_prev^(0.4/(p+1)), within [h/5, 5 h], [h_min, h_max]). Steps land on the breakpoints
 of S(t) and restart at first order there.
 
 The history modes are advanced, the bond carried, the peak and the diagnostics accumulated and a row recorded at
@@ -49,6 +50,9 @@ from .._codes import (
     F_SAVE,
     F_SCHEME,
     HIST_EXP,
+    KIND_HELIX,
+    KIND_HOOKEAN,
+    KIND_STIFF,
     N_G,
     P_ATOL_T,
     P_ATOL_V,
@@ -78,10 +82,14 @@ from ..hydro.expsum import (
     history_prepare,
 )
 from ..hydro.history import exact_advance, exact_affine
-from .forces import fluid_affine, fluid_constants, history_value, masses, shear_at
+from ..tethers.free import free_step
+from ..tethers.helix import helix_step
+from ..tethers.hookean import hookean_step
+from ..tethers.stiff import stiff_step
+from .forces import fluid_affine, fluid_constants, fluid_model, history_value, masses, shear_at
 from .monitor import all_finite, bond_step, row_for_step, watch
 from .record import record
-from .step import extension, frame, position, predict, tether_start, tether_step
+from .step import extension, frame, position, predict, tether_start
 
 #: Milne's factor LTE ~ C (corrector - predictor) for order 1 (backward Euler, linear predictor) and order 2
 #: (BDF2, quadratic predictor; uniform-step constants -2/9 and 1: 2/9 / (1 + 2/9) = 2/11).
@@ -105,15 +113,17 @@ def _bdf_coefficients(order, ratio):
 
 
 @jit
-def _extrapolate(order, t, ta, ya, tb, yb, tc, yc):
-    """The polynomial through the last accepted (order + 1) points, at t: linear through (tb, yb), (tc, yc), or
-    quadratic through (ta, ya), (tb, yb), (tc, yc)."""
+def _extrapolation_weights(order, t, ta, tb, tc):
+    """(la, lb, lc): the polynomial through the last accepted (order + 1) points at t is la y_a + lb y_b + lc y_c,
+    linear through (tb, yb), (tc, yc) (la = 0), or quadratic through the three (Lagrange). The weights depend on the
+    times only, so one set serves every quantity the error test extrapolates."""
     if order < 2:
-        return yc + (yc - yb) * (t - tc) / (tc - tb)
+        r = (t - tc) / (tc - tb)
+        return 0.0, -r, 1.0 + r
     la = (t - tb) * (t - tc) / ((ta - tb) * (ta - tc))
     lb = (t - ta) * (t - tc) / ((tb - ta) * (tb - tc))
     lc = (t - ta) * (t - tb) / ((tc - ta) * (tc - tb))
-    return la * ya + lb * yb + lc * yc
+    return la, lb, lc
 
 
 @jit(nogil=True)
@@ -144,6 +154,7 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     dt = p[P_DT]
     m_eff, m_add = masses(p, flags)
     consts = fluid_constants(p, flags)
+    model = fluid_model(flags)
     save = max(1, flags[F_SAVE])
     if adaptive:
         nmax = int(p[P_NMAX])
@@ -178,7 +189,7 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     for i in range(N_G):
         gm[i] = gn[i]
     vm[0] = vn[0]
-    aff = fluid_affine(p, flags, consts, y0, s0, vn[0], 0.0, 0.0, 0.0, y0, 0.0)
+    aff = fluid_affine(model, consts, y0, s0, vn[0], 0.0, 0.0, 0.0, y0, 0.0)
     drag_x0 = aff[5] - aff[6] * vn[0]
     tension = 0.0
     if rodlike:  # radial balance on the rod (e_r = (0, 1)): the fluid force plus the centripetal force
@@ -213,10 +224,13 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     stop = STOP_TIME
     n = 0
     last_row = 0
+    prev_row = 0
     yn = y0
     ym = y0
     diag[D_H_MIN] = math.inf
     diag[D_H_MAX] = 0.0
+    vx = vy = ten_new = ax = ay = jump = 0.0
+    ok = True
     while n < nmax:
         landed = False
         if adaptive:
@@ -234,7 +248,8 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             ord_eff = order if n_since_restart >= 1 else 1
             ratio = h / h_prev
             a0, a1, a2 = _bdf_coefficients(ord_eff, ratio)
-            predict(kind, gn, gm, ratio, ord_eff, gs)
+            gs[0], gs[1], gs[2], gs[3] = predict(kind, ratio, ord_eff, gn[0], gn[1], gn[2], gn[3], gm[0], gm[1],
+                                                 gm[2], gm[3])
             vlx = vn[0] if ord_eff < 2 else vn[0] + ratio * (vn[0] - vm[0])
             sn, cs, xs, ys = frame(kind, gs)
             t_new = (n + 1) * dt if not adaptive else t + h
@@ -255,22 +270,42 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                         ha = history_affine_o2(hw, hcoef, hz, hlast, hclock, hzeta, h, hb)
                 else:
                     ha = exact_affine(order, n, h, ew, edq, ecq, eqn, hb)
-            f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
-                p, flags, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
-            vx, vy, ten_new, ax, ay, ok, jump = tether_step(kind, tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
-                                                            vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
-            if order == 2 and ord_eff == 1:
-                # the first (backward Euler) step of the second-order scheme: one corrector pass with the geometry
-                # at the end of the step, so that its lag does not leave an O(h) error at t_1 (later steps
-                # extrapolate the geometry to second order)
-                for i in range(N_G):
-                    gs[i] = gnew[i]
-                sn, cs, xs, ys = frame(kind, gs)
-                vlx = vx
+            # the first (backward Euler) step of the second-order scheme takes a second pass with the geometry at
+            # the end of the step, so that its lag does not leave an O(h) error at t_1 (later steps extrapolate
+            # the geometry to second order). Adaptive steps of the stiff rod take it at every step: the rod's
+            # velocity and tension are evaluated in the frame of the step, and where the inertial time is far
+            # below the step its omega is that frame's quasi-static value, so the extrapolated frame leaves an
+            # O(h_n^2) offset between steps that Milne's estimate sees whatever the next step (measured on the
+            # history-free Table 1 case, rtol 1e-6: the tension's estimate stayed at ~6 tolerances from h = 5e-6 s
+            # down to h_min, steps collapsed there every ~40 steps, 901 rejected for 1255 accepted, and the run
+            # came back 'invalid'). With the frame at the end of the step: no rejections, status ok, 4x fewer
+            # steps at equal error.
+            n_pass = 2 if (order == 2 and ord_eff == 1) or (adaptive and kind == KIND_STIFF) else 1
+            for i_pass in range(n_pass):
+                if i_pass == 1:
+                    for i in range(N_G):
+                        gs[i] = gnew[i]
+                    sn, cs, xs, ys = frame(kind, gs)
+                    vlx = vx
                 f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
-                    p, flags, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
-                vx, vy, ten_new, ax, ay, ok, jump = tether_step(kind, tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn,
-                                                                cs, vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                    model, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
+                # the tether's constraint step, by kind (a new kind adds its line here; each step lives with its
+                # tether in tetherflow.tethers and has the signature of tethers.stiff.stiff_step). The dispatch is
+                # written in the loop, not in a helper: a compiled helper that passes arrays on takes and drops a
+                # reference to each of them (an atomic operation) on every call.
+                if kind == KIND_STIFF:
+                    vx, vy, ten_new, ax, ay, ok, jump = stiff_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                   vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                elif kind == KIND_HOOKEAN:
+                    vx, vy, ten_new, ax, ay, ok, jump = hookean_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn,
+                                                                     cs, vn, vm, tension, f0x, f0y, mxx, mxy, myy,
+                                                                     gnew)
+                elif kind == KIND_HELIX:
+                    vx, vy, ten_new, ax, ay, ok, jump = helix_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                   vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
+                else:
+                    vx, vy, ten_new, ax, ay, ok, jump = free_step(tp, rest, m_eff, h, a0, a1, a2, gn, gm, gs, sn, cs,
+                                                                  vn, vm, tension, f0x, f0y, mxx, mxy, myy, gnew)
             x_new, y_new = position(kind, gnew)
             if not adaptive:
                 break
@@ -280,12 +315,13 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 sy = atol_x + rtol * max(abs(y_new), rest)
                 st_ = atol_t + rtol * abs(ten_new)
                 cm = MILNE_C1 if ord_eff < 2 else MILNE_C2
-                ex = abs(x_new - _extrapolate(ord_eff, t_new, mt[0], mx[0], mt[1], mx[1], mt[2], mx[2])) / sx
-                ey = abs(y_new - _extrapolate(ord_eff, t_new, mt[0], my[0], mt[1], my[1], mt[2], my[2])) / sy
-                et = abs(ten_new - _extrapolate(ord_eff, t_new, mt[0], mT[0], mt[1], mT[1], mt[2], mT[2])) / st_
+                la, lb, lc = _extrapolation_weights(ord_eff, t_new, mt[0], mt[1], mt[2])
+                ex = abs(x_new - (la * mx[0] + lb * mx[1] + lc * mx[2])) / sx
+                ey = abs(y_new - (la * my[0] + lb * my[1] + lc * my[2])) / sy
+                et = abs(ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2])) / st_
                 sv_ = atol_v + rtol * math.sqrt(vx * vx + vy * vy)
-                evx = abs(vx - _extrapolate(ord_eff, t_new, mt[0], mvx[0], mt[1], mvx[1], mt[2], mvx[2])) / sv_
-                evy = abs(vy - _extrapolate(ord_eff, t_new, mt[0], mvy[0], mt[1], mvy[1], mt[2], mvy[2])) / sv_
+                evx = abs(vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2])) / sv_
+                evy = abs(vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2])) / sv_
                 err = cm * max(ex, ey, et, evx, evy)
                 if not (err == err):  # NaN: the step failed; retry smaller, the finiteness test catches the rest
                     err = 1e6
@@ -319,10 +355,18 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             surv = bond_step(bq, bq_prev, diag, tension, ten_new, h, bint, bsrc, bdst, blogk0, ba, bb, bwork, brow)
         watch(diag, t, tension, h * math.sqrt(vx * vx + vy * vy) / rest, y_new, vx, vy, s_new, r, rho, eta,
               lift_on)
-        for c in range(out.shape[1]):  # the step before this one (the stop-height row interpolates)
-            prev[c] = out[last_row, c]
+        # the row of the step before this one (the stop-height row interpolates from it): copied to prev only when
+        # it is about to be overwritten (a stride > 1) or dropped (thinning), else read from its row at the end
         n += 1
-        row, save = row_for_step(out, n, save)
+        row = (n + save - 1) // save
+        if row >= out.shape[0] or row == last_row:
+            for c in range(out.shape[1]):
+                prev[c] = out[last_row, c]
+            prev_row = -1
+            if row >= out.shape[0]:  # the buffer is full: thin it (a call only then, see the dispatch above)
+                row, save = row_for_step(out, n, save)
+        else:
+            prev_row = last_row
         last_row = row
         record(out, row, t_new, x_new, y_new, vx, vy, dsh - ctd * vx, -cnd * vy, fl, fb, bx, by, ax, ay, m_eff,
                m_add, ten_new, r, s_new, rho, eta, extension(kind, gnew, rest), surv)
@@ -387,6 +431,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     else:
         if adaptive:
             diag[D_STEP_LIMIT] = 1.0
+    if prev_row >= 0:
+        for c in range(out.shape[1]):
+            prev[c] = out[prev_row, c]
     diag[D_STEPS] = n
     diag[D_SAVE] = save
     return (n + save - 1) // save + 1, stop
