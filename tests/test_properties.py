@@ -39,9 +39,11 @@ def test_every_valid_scenario_gives_finite_forces_and_a_stop_reason(c):
     if tr.status == "invalid":
         # only where a model's range was left grossly (the near-wall lift grows with y far from the wall and can
         # throw a buoyant cell on a soft spring away) or the numbers failed: the run says why, with no numbers that
-        # look fine, and it does not crash
+        # look fine, and it does not crash (a pilus whose run blows up also reports its tension solve failing on the
+        # non-finite state, e.g. helix, exact, no_basset, r = 7.97 um, S = 4125 1/s, rho_s = 900: Re 3658)
         assert tr.invalid
-        assert all(r.split(":")[0] in ("lift", "reynolds", "non_finite", "resolution", "tension") for r in tr.invalid)
+        assert all(r.split(":")[0] in ("lift", "reynolds", "non_finite", "resolution", "tension", "solver")
+                   for r in tr.invalid)
         assert np.isnan(tr.peak()[1])
         return
     assert not tr.invalid
