@@ -18,6 +18,7 @@ from PIL import Image
 from typer.testing import CliRunner
 
 import tetherflow as tf
+from image_files import pdf_string
 from tetherflow import scenario_file as sf
 from tetherflow.cli import app
 from tetherflow.plotting import (
@@ -57,23 +58,6 @@ def one_error(res) -> str:
     assert len(lines) == 1 and lines[0].startswith("error: "), res.output
     assert "Traceback" not in res.output
     return lines[0]
-
-
-def pdf_string(blob: bytes, key: bytes) -> str:
-    """The literal string after ``key`` in a PDF's document information (balanced parentheses, escapes undone)."""
-    i = blob.index(key + b" (") + len(key) + 2
-    out, depth = bytearray(), 1
-    while True:
-        c = blob[i]
-        if c == 0x5C:  # backslash: the next byte is literal
-            out.append(blob[i + 1])
-            i += 2
-            continue
-        depth += (c == 0x28) - (c == 0x29)
-        if depth == 0:
-            return out.decode("latin-1")
-        out.append(c)
-        i += 1
 
 
 def texts(fig) -> list[str]:

@@ -16,6 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 import tetherflow as tf
+from image_files import pdf_string
 from tetherflow.cli import app
 from tetherflow.reproduce.figures import (
     MAX_JSON_POINTS,
@@ -337,23 +338,6 @@ def test_cli_bad_figure_one_line_exit_2_no_file(tmp_path, monkeypatch, args):
 # --- talk and paper output (issue 13, item 3): the format by the extension, metadata, symbols, legends ------------
 
 
-def _pdf_string(blob: bytes, key: bytes) -> str:
-    """The literal string after ``key`` in a PDF's document information (balanced parentheses, escapes undone)."""
-    i = blob.index(key + b" (") + len(key) + 2
-    out, depth = bytearray(), 1
-    while True:
-        c = blob[i]
-        if c == 0x5C:  # backslash: the next byte is literal
-            out.append(blob[i + 1])
-            i += 2
-            continue
-        depth += (c == 0x28) - (c == 0x29)
-        if depth == 0:
-            return out.decode("latin-1")
-        out.append(c)
-        i += 1
-
-
 @pytest.mark.parametrize("ext", [".png", ".pdf", ".svg"])
 def test_plot_figure_format_by_extension_with_provenance(tmp_path, fig5, ext):
     import xml.etree.ElementTree as ET
@@ -371,7 +355,7 @@ def test_plot_figure_format_by_extension_with_provenance(tmp_path, fig5, ext):
         desc = json.loads(meta["Description"])
     elif ext == ".pdf":
         assert blob[:5] == b"%PDF-" and f"/Creator ({software})".encode() in blob
-        desc = json.loads(_pdf_string(blob, b"/Subject"))
+        desc = json.loads(pdf_string(blob, b"/Subject"))
     else:
         root = ET.fromstring(blob)
         ns = {"dc": "http://purl.org/dc/elements/1.1/"}

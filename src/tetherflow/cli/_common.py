@@ -72,6 +72,22 @@ def command(app, name: str | None = None):
     return deco
 
 
+def write_pair(out, csv_path, write_nc, write_csv) -> list[str]:
+    """Write the result file ``out`` (``write_nc(out)``) and, when ``csv_path`` is given, the CSV beside it
+    (``write_csv(csv_path)``): both or neither (a CSV that cannot be written removes the netCDF file too, and an
+    OSError becomes one line with exit code 1). Returns the paths written."""
+    write_nc(out)
+    if csv_path is not None:
+        try:
+            write_csv(csv_path)
+        except BaseException as e:  # keep both files or neither
+            out.unlink(missing_ok=True)
+            if isinstance(e, OSError):
+                fail(f"cannot write {str(csv_path)!r}: {e.strerror or e} ({out} removed too)", EXIT_IO)
+            raise
+    return [str(out)] + ([str(csv_path)] if csv_path is not None else [])
+
+
 def progress_wanted() -> bool:
     """Progress bars go to stderr, only when it is a terminal."""
     return sys.stderr.isatty()

@@ -16,7 +16,7 @@ import typer
 
 from .._io import check_output
 from ..validation import ParameterError
-from ._common import EXIT_INVALID, EXIT_IO, Phases, TimeBar, duration, fail, progress_wanted, to_json
+from ._common import EXIT_INVALID, Phases, TimeBar, duration, progress_wanted, to_json, write_pair
 
 #: The ``title`` attribute of a many-bond result (:meth:`tetherflow.adhesion.AdhesionResult.attrs`).
 ADHESION_TITLE = "tetherflow many-bond adhesive dynamics"
@@ -104,17 +104,8 @@ def run(sf, out: Path, csv: bool, seed, as_json: bool):
                                 progress=tbar.callback if tbar.bar is not None else None)
     res.info["scenario_file"] = {"source": sf.source, "description": sf.description, "text": sf.text}
     with Phases(["writing " + out.name], progress_wanted() and not as_json) as bar:
-        res.to_netcdf(out)
-        if csv_path is not None:
-            try:
-                res.to_csv(csv_path)
-            except BaseException as e:  # keep both files or neither
-                out.unlink(missing_ok=True)
-                if isinstance(e, OSError):
-                    fail(f"cannot write {str(csv_path)!r}: {e.strerror or e} ({out} removed too)", EXIT_IO)
-                raise
+        written = write_pair(out, csv_path, res.to_netcdf, lambda p: res.to_csv(p))
         bar.next()
-    written = [str(out)] + ([str(csv_path)] if csv_path else [])
     if as_json:
         typer.echo(to_json({**summary_json(res), "files": written}))
     else:

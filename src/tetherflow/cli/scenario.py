@@ -33,7 +33,16 @@ from ..units import OUTPUT_UNITS
 from ..validation import ParameterError, check_choice, check_int
 from . import adhesion as adhesion_cli
 from ._app import app
-from ._common import EXIT_INVALID, EXIT_IO, Phases, TimeBar, command, duration, fail, progress_wanted, to_json
+from ._common import (
+    EXIT_INVALID,
+    Phases,
+    TimeBar,
+    command,
+    duration,
+    progress_wanted,
+    to_json,
+    write_pair,
+)
 
 # ---------------------------------------------------------------------------------------------------------------
 # helpers
@@ -177,17 +186,8 @@ def run_command(
     with TimeBar(progress_wanted() and not as_json) as tbar:  # by simulated time: long runs show how far they are
         run = run_file(spec, progress=tbar.callback if tbar.bar is not None else None)
     with Phases(["writing " + out.name], progress_wanted() and not as_json) as bar:
-        run.to_netcdf(out)
-        if csv_path is not None:
-            try:
-                run.to_csv(csv_path, units=csv_units)
-            except BaseException as e:  # keep both files or neither
-                out.unlink(missing_ok=True)
-                if isinstance(e, OSError):
-                    fail(f"cannot write {str(csv_path)!r}: {e.strerror or e} ({out} removed too)", EXIT_IO)
-                raise
+        written = write_pair(out, csv_path, run.to_netcdf, lambda p: run.to_csv(p, units=csv_units))
         bar.next()
-    written = [str(out)] + ([str(csv_path)] if csv_path else [])
     if as_json:
         typer.echo(to_json({**run.summary(), "files": written}))
     else:
