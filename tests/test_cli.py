@@ -109,12 +109,17 @@ def test_version_and_short_help():
 
 
 def test_boolean_options_are_plain_flags_in_help():
-    """Our flags show as ``--json``, not ``--json <bool>`` (click 8.2+ prints a metavar for boolean options).
-    Typer's own ``--help`` line still carries it (not ours to set)."""
+    """Our flags show as ``--json``, not ``--json <bool>`` (click 8.2+ prints a metavar for boolean options), and
+    so does ``-h/--help`` on the app and every command (cli._app.Command/Group)."""
     from tetherflow.cli import app
 
-    for args in (["-h"], ["run", "-h"], ["table", "-h"], ["sweep", "-h"], ["fit", "-h"], ["figure", "-h"]):
+    from tetherflow.cli._app import app as the_app
+
+    names = sorted(c.name for c in the_app.registered_commands)
+    assert len(names) >= 10, names
+    for args in [["-h"]] + [[n, "-h"] for n in names]:
         r = runner.invoke(app, args, terminal_width=120)
         assert r.exit_code == 0, args
-        ours = [line for line in r.stdout.splitlines() if "--" in line and "--help" not in line]
+        ours = [line for line in r.stdout.splitlines() if "--" in line]
+        assert any("--help" in line for line in ours), (args, ours)
         assert ours and not any("<bool>" in line or "BOOLEAN" in line for line in ours), (args, ours)

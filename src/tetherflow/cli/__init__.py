@@ -15,9 +15,9 @@ import typer
 from ..inference.cli import fit_command
 from ..validation import ParameterError
 from . import paper, scenario, sweep  # noqa: F401  (importing a command module registers its commands)
-from ._app import STATE, app
+from ._app import STATE, Command, app
 
-app.command("fit")(fit_command)
+app.command("fit", cls=Command)(fit_command)
 
 __all__ = ["app", "main"]
 

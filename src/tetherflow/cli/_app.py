@@ -3,8 +3,29 @@
 from __future__ import annotations
 
 import typer
+from typer.core import TyperCommand, TyperGroup
+
+
+class _PlainHelp:
+    """The ``-h/--help`` flag shown as a plain flag (no ``<bool>`` type column), like every other flag here."""
+
+    def get_help_option(self, ctx):
+        opt = super().get_help_option(ctx)
+        if opt is not None:
+            opt.metavar = ""
+        return opt
+
+
+class Command(_PlainHelp, TyperCommand):
+    """A tetherflow command (see :class:`_PlainHelp`)."""
+
+
+class Group(_PlainHelp, TyperGroup):
+    """The tetherflow command group (see :class:`_PlainHelp`)."""
+
 
 app = typer.Typer(
+    cls=Group,
     name="tetherflow",
     help="Forces on, and bond survival of, a cell tethered to a wall in shear flow (Zakrisson et al. 2015).",
     no_args_is_help=True,

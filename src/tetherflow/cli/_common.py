@@ -66,7 +66,9 @@ def command(app, name: str | None = None):
 
     def deco(fn):
         wrapped = errors_to_exit_codes(fn)
-        app.command(name)(wrapped)
+        from ._app import Command
+
+        app.command(name, cls=Command)(wrapped)
         return wrapped
 
     return deco
