@@ -28,6 +28,7 @@ from ..tethers import HelixPilus, Hookean, Stiff
 from ..validation import ParameterError
 from .forces import fluid_affine, fluid_constants, fluid_model, masses
 from .loop import run_loop
+from .record import copy_rows_finite
 
 __all__ = ["check_cost", "cost", "effective_mass_kg", "fluid_force", "invalid_reasons", "natural_time_s", "pack",
            "simulate", "stop_height_m", "time_scales", "time_step", "validity_warnings"]
@@ -365,7 +366,7 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     save0 = max(1, int(save_every or 1))
     f[K.F_SAVE] = save0
     n_rows = min(-(-n_max // save0) + 2, C.MAX_SAVED_ROWS)
-    out = np.zeros((n_rows + (n_rows % 2), K.N_COLS))
+    cap = n_rows + (n_rows % 2)
     h_min = p[K.P_HMIN] if num.adaptive else dt
     *hist, n_modes = history_buffers(scenario, n_max, h_min, t_max)
     bint, bsrc, bdst, blogk0, ba, bb, bq = _bond_arrays(bond)
@@ -374,20 +375,28 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     diag[K.D_PEAK_T] = -math.inf
     diag[K.D_PEAK_TIME] = math.nan
     prev = np.zeros(K.N_COLS)
-    args = (p, f, tp, st, sv, breaks, out, prev, *hist, bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev, diag)
-    t0 = time.perf_counter()
-    with np.errstate(all="ignore"):
-        rows, stop = _run(args, diag, t_max, progress)
-    wall = time.perf_counter() - t0
-    out = out[:rows]
+    names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
+    out, own = _scratch(cap)
+    try:
+        args = (p, f, tp, st, sv, breaks, out, prev, *hist, bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev, diag)
+        t0 = time.perf_counter()
+        with np.errstate(all="ignore"):
+            rows, stop = _run(args, diag, t_max, progress)
+        wall = time.perf_counter() - t0
+        # out of the buffer into one contiguous block (its rows are the trajectory's columns), checked finite on
+        # the way (one pass)
+        cols = np.empty((K.N_COLS, rows))
+        finite = copy_rows_finite(out, cols, len(names))
+    finally:
+        if own:
+            _SCRATCH.busy = False
+    out = cols
     steps = int(diag[K.D_STEPS])
     if stop == K.STOP_WALL and steps >= 1:
-        _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag)
-    names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
-    cols = _columns(out)
-    data = {name: cols[i] for i, name in enumerate(names)}
+        finite = _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag) and finite
+    data = {name: out[i] for i, name in enumerate(names)}
     reason = K.STOP_REASONS[int(stop)]
-    last_t, last_f = float(out[-1, K.C_T]), float(out[-1, K.C_TEN])
+    last_t, last_f = float(out[K.C_T, -1]), float(out[K.C_TEN, -1])
     pk_t, pk_f = float(diag[K.D_PEAK_TIME]), float(diag[K.D_PEAK_T])
     if not pk_f >= last_f and math.isfinite(last_f):
         pk_t, pk_f = last_t, last_f
@@ -405,22 +414,33 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
         info["bond"] = bond.name
     traj = Trajectory(data=data, scenario=scenario, stop_reason=reason, info=info, bond=bond)
     traj.warnings.extend(validity_warnings(traj))
-    traj.invalid = invalid_reasons(traj)
+    traj.invalid = invalid_reasons(traj, finite=finite)
     traj.status = "invalid" if traj.invalid else "ok"
     return traj
 
 
-#: Rows per block of :func:`_columns`' transpose (a block of rows stays in the cache while it is spread out).
-TRANSPOSE_BLOCK_ROWS = 4096
+#: Spare samples at the end of each series' row of the output buffer, so that the rows' starts are not a power
+#: of two bytes apart (20 write streams that far apart share cache sets and evict each other).
+OUT_PAD = 24
 
 
-def _columns(out: np.ndarray) -> np.ndarray:
-    """The (rows, N_COLS) output of the loop as (N_COLS, rows), each column contiguous: transposed by blocks of rows,
-    one pass over the memory (a strided copy per column reads the whole buffer once per column, ~7x slower)."""
-    cols = np.empty((out.shape[1], out.shape[0]))
-    for k in range(0, out.shape[0], TRANSPOSE_BLOCK_ROWS):
-        cols[:, k : k + TRANSPOSE_BLOCK_ROWS] = out[k : k + TRANSPOSE_BLOCK_ROWS].T
-    return cols
+_SCRATCH = threading.local()
+
+
+def _scratch(cap: int) -> tuple[np.ndarray, bool]:
+    """The loop's (N_COLS, cap) output buffer, column-major: this thread's scratch, reused from run to run (fresh
+    memory costs its first touch, ~4 ms per 16 MB here; the scratch is touched once per thread), never zero-filled
+    (the loop writes every row it returns). A trajectory's columns are copied out of it. A run started while the
+    scratch is in use (from a progress callback) gets a buffer of its own. Returns (buffer, whether it is the
+    scratch, which the caller releases: ``_SCRATCH.busy = False``)."""
+    if getattr(_SCRATCH, "busy", False):
+        return np.empty((K.N_COLS, cap + OUT_PAD))[:, :cap], False
+    buf = getattr(_SCRATCH, "buf", None)
+    if buf is None or buf.shape[1] < cap + OUT_PAD:
+        buf = np.empty((K.N_COLS, cap + OUT_PAD))
+        _SCRATCH.buf = buf
+    _SCRATCH.busy = True
+    return buf[:, :cap], True
 
 
 #: How often a progress callback is called while the loop runs, s.
@@ -454,10 +474,10 @@ def _run(args, diag, t_max, progress):
 def _finish_at_stop_height(out, prev, stop_y, bond, bq_prev, diag):
     """Replace the last row (the step that crossed y = 1.2 r) by the linear interpolation between the step before
     it (``prev``) and it, at the exact stop height; the bond's survival over that partial step is exact."""
-    b = out[-1].copy()
+    b = out[:, -1].copy()
     dy = prev[K.C_Y] - b[K.C_Y]
     if not dy > 0:
-        return
+        return True
     frac = (prev[K.C_Y] - stop_y) / dy
     row = prev + frac * (b - prev)
     if bond is not None:
@@ -470,10 +490,11 @@ def _finish_at_stop_height(out, prev, stop_y, bond, bq_prev, diag):
                                          bb, n_states, markov, W, np.zeros(src.size))
         else:
             row[K.C_SURV] = prev[K.C_SURV]
-    out[-1] = row
+    out[:, -1] = row
+    return bool(np.isfinite(row[: len(K.COLUMNS) if bond is not None else len(K.COLUMNS) - 1]).all())
 
 
-def invalid_reasons(traj: Trajectory) -> list[str]:
+def invalid_reasons(traj: Trajectory, finite: bool | None = None) -> list[str]:
     """Why a run is invalid (physics.md §6): it failed numerically or left a model's range grossly. Empty if valid.
 
     Non-finite values anywhere; the particle Reynolds number or the lift-validity ratio above ten times their
@@ -481,13 +502,14 @@ def invalid_reasons(traj: Trajectory) -> list[str]:
     a step that does not resolve the motion (the centre moving more than
     :data:`~tetherflow.constants.MAX_MOVE_PER_STEP` of the rest distance, or a pilus uncoiling more than
     :data:`~tetherflow.constants.MAX_EXTENSION_JUMP` of its range, in one step); a tether solve that did not
-    converge; a tension above :data:`~tetherflow.constants.MAX_TENSION_N`.
+    converge; a tension above :data:`~tetherflow.constants.MAX_TENSION_N`. ``finite=True``: the caller has already
+    checked every value of ``traj.data`` finite (the engine does, while copying them out of its buffer).
     """
     sc = traj.scenario
     dg = traj.info.get("diagnostics", {})
     out = []
     # one sum per column first (NaN and inf propagate; an overflow only sends it to the exact test)
-    if math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
+    if finite or math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
         bad = []
     else:
         bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]

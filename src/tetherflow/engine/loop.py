@@ -132,8 +132,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     """Integrate one scenario from the start (physics.md §1) to the stop height, the time limit or a failure.
 
     p, flags, tp: parameter, switch and tether-parameter vectors (tetherflow._codes; engine.pack). st, sv: the
-    S(t) table; breaks: the times the steps land on (adaptive). out: (rows, N_COLS) output, thinned as it fills
-    (monitor.row_for_step); prev: the row of the step before the last (for the interpolation to the stop height).
+    S(t) table; breaks: the times the steps land on (adaptive). out: (N_COLS, rows) output, column-major (sample
+    k is out[:, k]), thinned as it fills (monitor.row_for_step); prev: the sample of the step before the last (for
+    the interpolation to the stop height).
     hw, hrates, hz, hlast, hclock, hzeta, hcoef: the exponential-sum history (hydro.expsum). ew, edq, ecq, eqn: the
     exact history (hydro.history.exact_affine). bint ... bq_prev: the bond carried along every step
     (bonds.bond_advance). diag: N_DIAG diagnostics (tetherflow._codes D_*). Returns (rows written, stop code).
@@ -359,11 +360,11 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
         # it is about to be overwritten (a stride > 1) or dropped (thinning), else read from its row at the end
         n += 1
         row = (n + save - 1) // save
-        if row >= out.shape[0] or row == last_row:
-            for c in range(out.shape[1]):
-                prev[c] = out[last_row, c]
+        if row >= out.shape[1] or row == last_row:
+            for c in range(out.shape[0]):
+                prev[c] = out[c, last_row]
             prev_row = -1
-            if row >= out.shape[0]:  # the buffer is full: thin it (a call only then, see the dispatch above)
+            if row >= out.shape[1]:  # the buffer is full: thin it (a call only then, see the dispatch above)
                 row, save = row_for_step(out, n, save)
         else:
             prev_row = last_row
@@ -432,8 +433,8 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
         if adaptive:
             diag[D_STEP_LIMIT] = 1.0
     if prev_row >= 0:
-        for c in range(out.shape[1]):
-            prev[c] = out[prev_row, c]
+        for c in range(out.shape[0]):
+            prev[c] = out[c, prev_row]
     diag[D_STEPS] = n
     diag[D_SAVE] = save
     return (n + save - 1) // save + 1, stop

@@ -32,20 +32,21 @@ from ..bonds import bond_advance, bond_force_of
 
 @jit
 def row_for_step(out, n, save):
-    """(row, save): the row of ``out`` that step ``n`` goes to, thinning the buffer first if it is full.
+    """(row, save): the row (sample) of ``out`` that step ``n`` goes to, thinning the buffer first if it is full.
 
-    Row k holds step k*save (the newest row holds the latest step until the next boundary). When step n would need
-    row ``out.shape[0]`` (even), rows 0, 2, 4, ... are kept and the stride doubles; the kept rows are then exactly
-    the steps 0, 2 save, 4 save, ... .
+    ``out`` is column-major, (N_COLS, rows): row k of the output is ``out[:, k]``. Row k holds step k*save (the
+    newest row holds the latest step until the next boundary). When step n would need row ``out.shape[1]`` (even),
+    rows 0, 2, 4, ... are kept and the stride doubles; the kept rows are then exactly the steps 0, 2 save, 4 save,
+    ... .
     """
     row = (n + save - 1) // save
-    if row >= out.shape[0]:
-        m = out.shape[0]
-        k = 0
-        for j in range(0, m, 2):
-            for c in range(out.shape[1]):
-                out[k, c] = out[j, c]
-            k += 1
+    if row >= out.shape[1]:
+        m = out.shape[1]
+        for c in range(out.shape[0]):
+            k = 0
+            for j in range(0, m, 2):
+                out[c, k] = out[c, j]
+                k += 1
         save *= 2
         row = (n + save - 1) // save
     return row, save
