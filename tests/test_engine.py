@@ -124,6 +124,22 @@ def test_settling_sphere_with_basset_adaptive_is_second_order(ratio):
     assert abs(slope + 2.0) < 0.1, (n, e, slope)
 
 
+def test_table1_adaptive_with_basset_resolves_the_history_start():
+    """Table 1's case (S = 1000 1/s, r = 1 um) adaptive with the Basset force at rtol 1e-8: the t^(1/2) start of the
+    history force is resolved below the default floor of 1e-10 s (it took 2 steps there with their error above the
+    tolerance, and the run came back invalid), the run is ok, and its peak tension is within 1e-6 relative of a
+    converged uniform-step reference (25000 steps per 1/S; 250000 agree with it to 5e-11; the adaptive run is 4.3e-7
+    off: the global error is some 40 rtol)."""
+    base = tf.presets.scenario(shear_rate_1_s=1000.0)
+    tr = tf.simulate(base.replace(numerics=tf.Numerics(adaptive=True, rtol=1e-8)))
+    assert tr.status == "ok", tr.invalid
+    dg = tr.info["diagnostics"]
+    assert dg["step_underflow"] == 0 and dg["smallest_step_s"] < 1e-10
+    ref = tf.simulate(base.replace(numerics=tf.Numerics(steps_per_shear_time=25000)))
+    assert ref.status == "ok" and ref.info["steps"] > 90000
+    assert tr.peak()[1] == pytest.approx(ref.peak()[1], rel=1e-6)
+
+
 def test_settling_sphere_reaches_tabulated_values(load_table):
     """At tau <= 10 the fine-step engine matches physics.md's reference V/V_t (tests/data/settling_basset.csv)."""
     rows = load_table("settling_basset.csv")

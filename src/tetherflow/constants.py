@@ -137,5 +137,12 @@ ADAPTIVE_RTOL = 1e-6
 #: history kernel is built for lags from the smallest step to the run length.
 ADAPTIVE_MIN_STEP = 1e-7
 ADAPTIVE_MAX_STEP = 0.1
+#: With the Basset force, the smallest step is ADAPTIVE_MIN_STEP times (rtol / ADAPTIVE_RTOL)^this below the default
+#: tolerance. The history force of a cell started at rest relative to the fluid grows as t^(1/2), and so does the
+#: tension: Milne's estimate of a step h ~ t there is ~ c t^(1/2), under the tolerance only once t (and so h) is
+#: small enough. The steps the controller takes there (Table 1 case): 1.7e-10, 4.8e-12, 3.3e-13, 2.3e-14 s at
+#: rtol 1e-6, 1e-8, 1e-9, 1e-10; with the floor at 1e-7 natural units (1e-10 s) the runs at rtol 1e-8 and below
+#: took steps at the floor with their error above the tolerance and came back "invalid" (step_underflow).
+ADAPTIVE_MIN_STEP_HISTORY_POWER = 1.5
 #: First adaptive step, in natural time units, times rtol^(1/3) (the controller grows it from there).
 ADAPTIVE_FIRST_STEP = 0.05

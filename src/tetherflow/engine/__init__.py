@@ -20,6 +20,7 @@ import numpy as np
 from .. import _codes as K
 from .. import constants as C
 from ..bonds import Bond, bond_advance, bond_force_of, bond_state_new
+from ..hydro.expsum import RATIO_MAX as EXPSUM_RATIO_MAX
 from ..hydro.expsum import sqrt_kernel_modes
 from ..hydro.history import l1_weights
 from ..result import Trajectory
@@ -81,15 +82,24 @@ def time_step(scenario: Scenario) -> tuple[float, float]:
     if num.adaptive:  # the first step: on the fastest of the natural and the inertial time (the controller grows it)
         rtol = num.rtol if num.rtol is not None else C.ADAPTIVE_RTOL
         fast = min(unit, time_scales(scenario)["inertial"]) if scenario.forces.inertia else unit
-        h0 = max(C.ADAPTIVE_FIRST_STEP * fast * rtol ** (1 / 3), _adaptive_h_min(unit, t_max))
+        h0 = max(C.ADAPTIVE_FIRST_STEP * fast * rtol ** (1 / 3), _adaptive_h_min(scenario, unit, t_max))
         return min(h0, t_max), t_max
     dt = num.dt_s if num.dt_s is not None else unit / num.steps_per_shear_time
     return dt, t_max
 
 
-def _adaptive_h_min(unit: float, t_max: float) -> float:
-    """The smallest adaptive step: ADAPTIVE_MIN_STEP of the shorter of the natural time and the time limit."""
-    return C.ADAPTIVE_MIN_STEP * min(unit, t_max)
+def _adaptive_h_min(scenario: Scenario, unit: float, t_max: float) -> float:
+    """The smallest adaptive step: ADAPTIVE_MIN_STEP of the shorter of the natural time and the time limit; with
+    the Basset force and rtol below ADAPTIVE_RTOL, smaller by (rtol / ADAPTIVE_RTOL)^ADAPTIVE_MIN_STEP_HISTORY_POWER
+    (the t^(1/2) start of the history force, see the constant), but no less than the exponential-sum kernel's
+    range allows (hydro.expsum.RATIO_MAX, with a factor 10 to spare)."""
+    h_min = C.ADAPTIVE_MIN_STEP * min(unit, t_max)
+    num = scenario.numerics
+    rtol = num.rtol if num.rtol is not None else C.ADAPTIVE_RTOL
+    if scenario.forces.basset and rtol < C.ADAPTIVE_RTOL:
+        h_min *= (rtol / C.ADAPTIVE_RTOL) ** C.ADAPTIVE_MIN_STEP_HISTORY_POWER
+        h_min = max(h_min, 10.0 * t_max / EXPSUM_RATIO_MAX)
+    return h_min
 
 
 def cost(scenario: Scenario) -> dict:
@@ -156,7 +166,7 @@ def pack(scenario: Scenario, dt: float, t_max: float):
         p[K.P_ATOL_X] = num.atol_position_m if num.atol_position_m is not None else rtol * xs
         p[K.P_ATOL_V] = rtol * vs
         p[K.P_ATOL_T] = num.atol_tension_n if num.atol_tension_n is not None else rtol * ts
-        p[K.P_HMIN] = min(_adaptive_h_min(unit, t_max), dt)
+        p[K.P_HMIN] = min(_adaptive_h_min(scenario, unit, t_max), dt)
         p[K.P_HMAX] = C.ADAPTIVE_MAX_STEP * min(unit, t_max)
         p[K.P_NMAX] = num.max_steps
     fm = scenario.forces
