@@ -423,7 +423,7 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     if bond is not None:
         info["bond"] = bond.name
     traj = Trajectory(data=data, scenario=scenario, stop_reason=reason, info=info, bond=bond)
-    traj.warnings.extend(validity_warnings(traj))
+    traj.warnings.extend(validity_warnings(traj, finite=finite))
     traj.invalid = invalid_reasons(traj, finite=finite)
     traj.status = "invalid" if traj.invalid else "ok"
     return traj
@@ -560,17 +560,21 @@ def invalid_reasons(traj: Trajectory, finite: bool | None = None) -> list[str]:
     return out
 
 
-def validity_warnings(traj: Trajectory) -> list[str]:
-    """The checks of physics.md §6 as human-readable warnings (empty if every model stayed in range)."""
+def validity_warnings(traj: Trajectory, finite: bool | None = None) -> list[str]:
+    """The checks of physics.md §6 as human-readable warnings (empty if every model stayed in range).
+    ``finite=True``: the caller has already checked every value of ``traj.data`` finite."""
     with np.errstate(all="ignore"):
-        return _validity_warnings(traj)
+        return _validity_warnings(traj, finite)
 
 
-def _validity_warnings(traj: Trajectory) -> list[str]:
+def _validity_warnings(traj: Trajectory, finite: bool | None = None) -> list[str]:
     sc = traj.scenario
     w = []
     # a run that blew up (e.g. lift far outside its range) ends in non-finite samples: judge the finite part
-    ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
+    if finite:
+        ok = np.ones(traj.t.size, dtype=bool)
+    else:
+        ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
     if not ok.any():
         ok[0] = True
     # the loop keeps the largest Reynolds number and lift ratio of every step (>= those of the kept rows): the
@@ -602,7 +606,7 @@ def _validity_warnings(traj: Trajectory) -> list[str]:
                 f"lift: y / min(nu/|w|, sqrt(nu/S)) reaches {ratio[i]:.3g} at t = {traj.t[i]:.4g} s (must stay "
                 f"below {C.LIFT_VALIDITY_RATIO:g}): the Cherukat-McLaughlin lift is outside its range"
             )
-    ten = traj.tension[ok]
+    ten = traj.tension if finite else traj.tension[ok]
     if isinstance(sc.tether, Stiff | HelixPilus) and ten.min() < 0:
         neg = ten < 0
         i = int(np.argmin(ten))
