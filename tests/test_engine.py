@@ -194,6 +194,27 @@ def test_reproducible_and_round_trip(tmp_path):
     assert ds.attrs["param.cell.radius_m"] == 1e-6
 
 
+def test_output_buffer_reuse_leaves_no_trace():
+    """The loop's output buffer is reused from run to run (engine._scratch): a short run gives the same numbers
+    after a long one (more rows, thinned) as before it, with a progress callback (a buffer of its own), and inside
+    another run's progress callback (while the reused buffer is in use)."""
+    short = tf.presets.scenario(shear_rate_1_s=1000, numerics=tf.Numerics(steps_per_shear_time=100))
+    long = tf.presets.scenario(shear_rate_1_s=1000, numerics=tf.Numerics(steps_per_shear_time=100000))
+    first = tf.simulate(short)
+    plain_long = tf.simulate(long)
+    assert plain_long.info["save_every"] > 1
+    inner = []
+    runs = [tf.simulate(short), tf.simulate(short, progress=lambda f: None),
+            tf.simulate(long, progress=lambda f: inner.append(tf.simulate(short)) if not inner else None)]
+    for tr in runs[:2] + inner:
+        assert tr.data.keys() == first.data.keys()
+        for name, v in first.data.items():
+            np.testing.assert_array_equal(tr.data[name], v)
+    assert len(inner) == 1
+    for name, v in plain_long.data.items():
+        np.testing.assert_array_equal(runs[2].data[name], v)
+
+
 def test_lift_validity_warning_for_large_cell_at_high_shear():
     """r = 5 um at S = 1e4 1/s leaves the lift's range (the paper drops it); 2000 1/s does not."""
     hi = tf.simulate(tf.presets.scenario(radius="5 um", length="10 um", shear_rate_1_s=1e4))

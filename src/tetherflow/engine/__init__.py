@@ -386,7 +386,7 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     diag[K.D_PEAK_TIME] = math.nan
     prev = np.zeros(K.N_COLS)
     names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
-    out, own = _scratch(cap)
+    out, own = _scratch(cap, shared=progress is None)
     try:
         args = (p, f, tp, st, sv, breaks, out, prev, *hist, bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev, diag)
         t0 = time.perf_counter()
@@ -437,13 +437,14 @@ OUT_PAD = 24
 _SCRATCH = threading.local()
 
 
-def _scratch(cap: int) -> tuple[np.ndarray, bool]:
+def _scratch(cap: int, shared: bool = True) -> tuple[np.ndarray, bool]:
     """The loop's (N_COLS, cap) output buffer, column-major: this thread's scratch, reused from run to run (fresh
     memory costs its first touch, ~4 ms per 16 MB here; the scratch is touched once per thread), never zero-filled
     (the loop writes every row it returns). A trajectory's columns are copied out of it. A run started while the
-    scratch is in use (from a progress callback) gets a buffer of its own. Returns (buffer, whether it is the
-    scratch, which the caller releases: ``_SCRATCH.busy = False``)."""
-    if getattr(_SCRATCH, "busy", False):
+    scratch is in use gets a buffer of its own, and so does a run with a progress callback (its loop runs in a
+    thread of its own, which goes on writing if the callback raises, e.g. on Ctrl-C). Returns (buffer, whether it
+    is the scratch, which the caller releases: ``_SCRATCH.busy = False``)."""
+    if not shared or getattr(_SCRATCH, "busy", False):
         return np.empty((K.N_COLS, cap + OUT_PAD))[:, :cap], False
     buf = getattr(_SCRATCH, "buf", None)
     if buf is None or buf.shape[1] < cap + OUT_PAD:
