@@ -20,6 +20,7 @@ import numpy as np
 from .. import _codes as K
 from .. import constants as C
 from ..bonds import Bond, bond_advance, bond_force_of, bond_state_new
+from ..hydro.expsum import RATIO_MAX as EXPSUM_RATIO_MAX
 from ..hydro.expsum import sqrt_kernel_modes
 from ..hydro.history import l1_weights
 from ..result import Trajectory
@@ -28,6 +29,7 @@ from ..tethers import HelixPilus, Hookean, Stiff
 from ..validation import ParameterError
 from .forces import fluid_affine, fluid_constants, fluid_model, masses
 from .loop import run_loop
+from .record import copy_rows_finite
 
 __all__ = ["check_cost", "cost", "effective_mass_kg", "fluid_force", "invalid_reasons", "natural_time_s", "pack",
            "simulate", "stop_height_m", "time_scales", "time_step", "validity_warnings"]
@@ -80,15 +82,24 @@ def time_step(scenario: Scenario) -> tuple[float, float]:
     if num.adaptive:  # the first step: on the fastest of the natural and the inertial time (the controller grows it)
         rtol = num.rtol if num.rtol is not None else C.ADAPTIVE_RTOL
         fast = min(unit, time_scales(scenario)["inertial"]) if scenario.forces.inertia else unit
-        h0 = max(C.ADAPTIVE_FIRST_STEP * fast * rtol ** (1 / 3), _adaptive_h_min(unit, t_max))
+        h0 = max(C.ADAPTIVE_FIRST_STEP * fast * rtol ** (1 / 3), _adaptive_h_min(scenario, unit, t_max))
         return min(h0, t_max), t_max
     dt = num.dt_s if num.dt_s is not None else unit / num.steps_per_shear_time
     return dt, t_max
 
 
-def _adaptive_h_min(unit: float, t_max: float) -> float:
-    """The smallest adaptive step: ADAPTIVE_MIN_STEP of the shorter of the natural time and the time limit."""
-    return C.ADAPTIVE_MIN_STEP * min(unit, t_max)
+def _adaptive_h_min(scenario: Scenario, unit: float, t_max: float) -> float:
+    """The smallest adaptive step: ADAPTIVE_MIN_STEP of the shorter of the natural time and the time limit; with
+    the Basset force and rtol below ADAPTIVE_RTOL, smaller by (rtol / ADAPTIVE_RTOL)^ADAPTIVE_MIN_STEP_HISTORY_POWER
+    (the t^(1/2) start of the history force, see the constant), but no less than the exponential-sum kernel's
+    range allows (hydro.expsum.RATIO_MAX, with a factor 10 to spare)."""
+    h_min = C.ADAPTIVE_MIN_STEP * min(unit, t_max)
+    num = scenario.numerics
+    rtol = num.rtol if num.rtol is not None else C.ADAPTIVE_RTOL
+    if scenario.forces.basset and rtol < C.ADAPTIVE_RTOL:
+        h_min *= (rtol / C.ADAPTIVE_RTOL) ** C.ADAPTIVE_MIN_STEP_HISTORY_POWER
+        h_min = max(h_min, 10.0 * t_max / EXPSUM_RATIO_MAX)
+    return h_min
 
 
 def cost(scenario: Scenario) -> dict:
@@ -155,7 +166,7 @@ def pack(scenario: Scenario, dt: float, t_max: float):
         p[K.P_ATOL_X] = num.atol_position_m if num.atol_position_m is not None else rtol * xs
         p[K.P_ATOL_V] = rtol * vs
         p[K.P_ATOL_T] = num.atol_tension_n if num.atol_tension_n is not None else rtol * ts
-        p[K.P_HMIN] = min(_adaptive_h_min(unit, t_max), dt)
+        p[K.P_HMIN] = min(_adaptive_h_min(scenario, unit, t_max), dt)
         p[K.P_HMAX] = C.ADAPTIVE_MAX_STEP * min(unit, t_max)
         p[K.P_NMAX] = num.max_steps
     fm = scenario.forces
@@ -365,7 +376,7 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     save0 = max(1, int(save_every or 1))
     f[K.F_SAVE] = save0
     n_rows = min(-(-n_max // save0) + 2, C.MAX_SAVED_ROWS)
-    out = np.zeros((n_rows + (n_rows % 2), K.N_COLS))
+    cap = n_rows + (n_rows % 2)
     h_min = p[K.P_HMIN] if num.adaptive else dt
     *hist, n_modes = history_buffers(scenario, n_max, h_min, t_max)
     bint, bsrc, bdst, blogk0, ba, bb, bq = _bond_arrays(bond)
@@ -374,20 +385,28 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     diag[K.D_PEAK_T] = -math.inf
     diag[K.D_PEAK_TIME] = math.nan
     prev = np.zeros(K.N_COLS)
-    args = (p, f, tp, st, sv, breaks, out, prev, *hist, bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev, diag)
-    t0 = time.perf_counter()
-    with np.errstate(all="ignore"):
-        rows, stop = _run(args, diag, t_max, progress)
-    wall = time.perf_counter() - t0
-    out = out[:rows]
+    names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
+    out, own = _scratch(cap, shared=progress is None)
+    try:
+        args = (p, f, tp, st, sv, breaks, out, prev, *hist, bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev, diag)
+        t0 = time.perf_counter()
+        with np.errstate(all="ignore"):
+            rows, stop = _run(args, diag, t_max, progress)
+        wall = time.perf_counter() - t0
+        # out of the buffer into one contiguous block (its rows are the trajectory's columns), checked finite on
+        # the way (one pass)
+        cols = np.empty((K.N_COLS, rows))
+        finite = copy_rows_finite(out, cols, len(names))
+    finally:
+        if own:
+            _SCRATCH.busy = False
+    out = cols
     steps = int(diag[K.D_STEPS])
     if stop == K.STOP_WALL and steps >= 1:
-        _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag)
-    names = K.COLUMNS if bond is not None else K.COLUMNS[:-1]
-    cols = _columns(out)
-    data = {name: cols[i] for i, name in enumerate(names)}
+        finite = _finish_at_stop_height(out, prev, p[K.P_STOPY], bond, bq_prev, diag) and finite
+    data = {name: out[i] for i, name in enumerate(names)}
     reason = K.STOP_REASONS[int(stop)]
-    last_t, last_f = float(out[-1, K.C_T]), float(out[-1, K.C_TEN])
+    last_t, last_f = float(out[K.C_T, -1]), float(out[K.C_TEN, -1])
     pk_t, pk_f = float(diag[K.D_PEAK_TIME]), float(diag[K.D_PEAK_T])
     if not pk_f >= last_f and math.isfinite(last_f):
         pk_t, pk_f = last_t, last_f
@@ -404,23 +423,35 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     if bond is not None:
         info["bond"] = bond.name
     traj = Trajectory(data=data, scenario=scenario, stop_reason=reason, info=info, bond=bond)
-    traj.warnings.extend(validity_warnings(traj))
-    traj.invalid = invalid_reasons(traj)
+    traj.warnings.extend(validity_warnings(traj, finite=finite))
+    traj.invalid = invalid_reasons(traj, finite=finite)
     traj.status = "invalid" if traj.invalid else "ok"
     return traj
 
 
-#: Rows per block of :func:`_columns`' transpose (a block of rows stays in the cache while it is spread out).
-TRANSPOSE_BLOCK_ROWS = 4096
+#: Spare samples at the end of each series' row of the output buffer, so that the rows' starts are not a power
+#: of two bytes apart (20 write streams that far apart share cache sets and evict each other).
+OUT_PAD = 24
 
 
-def _columns(out: np.ndarray) -> np.ndarray:
-    """The (rows, N_COLS) output of the loop as (N_COLS, rows), each column contiguous: transposed by blocks of rows,
-    one pass over the memory (a strided copy per column reads the whole buffer once per column, ~7x slower)."""
-    cols = np.empty((out.shape[1], out.shape[0]))
-    for k in range(0, out.shape[0], TRANSPOSE_BLOCK_ROWS):
-        cols[:, k : k + TRANSPOSE_BLOCK_ROWS] = out[k : k + TRANSPOSE_BLOCK_ROWS].T
-    return cols
+_SCRATCH = threading.local()
+
+
+def _scratch(cap: int, shared: bool = True) -> tuple[np.ndarray, bool]:
+    """The loop's (N_COLS, cap) output buffer, column-major: this thread's scratch, reused from run to run (fresh
+    memory costs its first touch, ~4 ms per 16 MB here; the scratch is touched once per thread), never zero-filled
+    (the loop writes every row it returns). A trajectory's columns are copied out of it. A run started while the
+    scratch is in use gets a buffer of its own, and so does a run with a progress callback (its loop runs in a
+    thread of its own, which goes on writing if the callback raises, e.g. on Ctrl-C). Returns (buffer, whether it
+    is the scratch, which the caller releases: ``_SCRATCH.busy = False``)."""
+    if not shared or getattr(_SCRATCH, "busy", False):
+        return np.empty((K.N_COLS, cap + OUT_PAD))[:, :cap], False
+    buf = getattr(_SCRATCH, "buf", None)
+    if buf is None or buf.shape[1] < cap + OUT_PAD:
+        buf = np.empty((K.N_COLS, cap + OUT_PAD))
+        _SCRATCH.buf = buf
+    _SCRATCH.busy = True
+    return buf[:, :cap], True
 
 
 #: How often a progress callback is called while the loop runs, s.
@@ -454,10 +485,10 @@ def _run(args, diag, t_max, progress):
 def _finish_at_stop_height(out, prev, stop_y, bond, bq_prev, diag):
     """Replace the last row (the step that crossed y = 1.2 r) by the linear interpolation between the step before
     it (``prev``) and it, at the exact stop height; the bond's survival over that partial step is exact."""
-    b = out[-1].copy()
+    b = out[:, -1].copy()
     dy = prev[K.C_Y] - b[K.C_Y]
     if not dy > 0:
-        return
+        return True
     frac = (prev[K.C_Y] - stop_y) / dy
     row = prev + frac * (b - prev)
     if bond is not None:
@@ -470,10 +501,11 @@ def _finish_at_stop_height(out, prev, stop_y, bond, bq_prev, diag):
                                          bb, n_states, markov, W, np.zeros(src.size))
         else:
             row[K.C_SURV] = prev[K.C_SURV]
-    out[-1] = row
+    out[:, -1] = row
+    return bool(np.isfinite(row[: len(K.COLUMNS) if bond is not None else len(K.COLUMNS) - 1]).all())
 
 
-def invalid_reasons(traj: Trajectory) -> list[str]:
+def invalid_reasons(traj: Trajectory, finite: bool | None = None) -> list[str]:
     """Why a run is invalid (physics.md §6): it failed numerically or left a model's range grossly. Empty if valid.
 
     Non-finite values anywhere; the particle Reynolds number or the lift-validity ratio above ten times their
@@ -481,13 +513,14 @@ def invalid_reasons(traj: Trajectory) -> list[str]:
     a step that does not resolve the motion (the centre moving more than
     :data:`~tetherflow.constants.MAX_MOVE_PER_STEP` of the rest distance, or a pilus uncoiling more than
     :data:`~tetherflow.constants.MAX_EXTENSION_JUMP` of its range, in one step); a tether solve that did not
-    converge; a tension above :data:`~tetherflow.constants.MAX_TENSION_N`.
+    converge; a tension above :data:`~tetherflow.constants.MAX_TENSION_N`. ``finite=True``: the caller has already
+    checked every value of ``traj.data`` finite (the engine does, while copying them out of its buffer).
     """
     sc = traj.scenario
     dg = traj.info.get("diagnostics", {})
     out = []
     # one sum per column first (NaN and inf propagate; an overflow only sends it to the exact test)
-    if math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
+    if finite or math.isfinite(sum(float(np.add.reduce(v)) for v in traj.data.values())):
         bad = []
     else:
         bad = [k for k, v in traj.data.items() if not np.isfinite(v).all()]
@@ -528,17 +561,21 @@ def invalid_reasons(traj: Trajectory) -> list[str]:
     return out
 
 
-def validity_warnings(traj: Trajectory) -> list[str]:
-    """The checks of physics.md §6 as human-readable warnings (empty if every model stayed in range)."""
+def validity_warnings(traj: Trajectory, finite: bool | None = None) -> list[str]:
+    """The checks of physics.md §6 as human-readable warnings (empty if every model stayed in range).
+    ``finite=True``: the caller has already checked every value of ``traj.data`` finite."""
     with np.errstate(all="ignore"):
-        return _validity_warnings(traj)
+        return _validity_warnings(traj, finite)
 
 
-def _validity_warnings(traj: Trajectory) -> list[str]:
+def _validity_warnings(traj: Trajectory, finite: bool | None = None) -> list[str]:
     sc = traj.scenario
     w = []
     # a run that blew up (e.g. lift far outside its range) ends in non-finite samples: judge the finite part
-    ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
+    if finite:
+        ok = np.ones(traj.t.size, dtype=bool)
+    else:
+        ok = np.isfinite(traj["y"]) & np.isfinite(traj["vx"]) & np.isfinite(traj["vy"]) & np.isfinite(traj.tension)
     if not ok.any():
         ok[0] = True
     # the loop keeps the largest Reynolds number and lift ratio of every step (>= those of the kept rows): the
@@ -570,7 +607,7 @@ def _validity_warnings(traj: Trajectory) -> list[str]:
                 f"lift: y / min(nu/|w|, sqrt(nu/S)) reaches {ratio[i]:.3g} at t = {traj.t[i]:.4g} s (must stay "
                 f"below {C.LIFT_VALIDITY_RATIO:g}): the Cherukat-McLaughlin lift is outside its range"
             )
-    ten = traj.tension[ok]
+    ten = traj.tension if finite else traj.tension[ok]
     if isinstance(sc.tether, Stiff | HelixPilus) and ten.min() < 0:
         neg = ten < 0
         i = int(np.argmin(ten))
