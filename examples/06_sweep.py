@@ -5,7 +5,8 @@ sweep runs every (shear rate, tether) pair, keeps the survival when the cell rea
 per tether. The axes are named for people (``shear_rate`` in 1/s, ``tether_kind``), in the call, in the file and
 in the figure; ``tetherflow info sweep.nc`` and ``tetherflow plot sweep.nc`` show the same file from the shell.
 
-Run: python examples/06_sweep.py   (writes sweep.nc and sweep_survival.png in the current folder, ~20 s with the first compilation)
+Run: python examples/06_sweep.py   (writes sweep.nc and sweep_survival.png in the current folder; ~20 s with the
+first compilation)
 """
 
 import tetherflow as tf

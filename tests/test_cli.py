@@ -112,7 +112,6 @@ def test_boolean_options_are_plain_flags_in_help():
     """Our flags show as ``--json``, not ``--json <bool>`` (click 8.2+ prints a metavar for boolean options), and
     so does ``-h/--help`` on the app and every command (cli._app.Command/Group)."""
     from tetherflow.cli import app
-
     from tetherflow.cli._app import app as the_app
 
     names = sorted(c.name for c in the_app.registered_commands)
