@@ -190,6 +190,7 @@ def sweep_summary(ds, path=None) -> dict:
             "points_from_store": a.get("points_from_store"),
             "base_preset": None if not base else base.get("preset"),
             "base_tether": None if not base else base.get("tether", {}).get("kind"),
+            "many_bond": "adhesion_json" in a,  # a base with [adhesion]: its tether is a placeholder
             "bond": None if not bond else bond.get("name"),
             "bond_provenance": None if not bond else bond.get("provenance"),
             "renamed_from": json.loads(a["renamed_from"]) if "renamed_from" in a else None,
@@ -219,7 +220,8 @@ def sweep_info_lines(summary: dict) -> list[str]:
         rows.append(("not ok", f"{where}: {e['status']}: {e['error']}"))
     p = summary["provenance"]
     base = ", ".join(x for x in (f"preset {p['base_preset']}" if p["base_preset"] else "",
-                                 f"{p['base_tether']} tether" if p["base_tether"] else "") if x)
+                                 "many bonds ([adhesion])" if p.get("many_bond") else
+                                 (f"{p['base_tether']} tether" if p["base_tether"] else "")) if x)
     if base:
         rows.append(("base", base))
     if p["bond"]:
