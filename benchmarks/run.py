@@ -33,6 +33,9 @@ from tetherflow.reproduce.tables import compute_table
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from closed_forms import settling_basset_velocity  # noqa: E402  (the test suite's closed forms, one copy)
 
+#: the scheme of the adaptive runs against Radau: BDF2 with local extrapolation (third order, history-free)
+ADAPTIVE_SCHEME = "bdf2x"
+
 
 def scenario(steps_per, history="exp", basset=True, s=1000.0, extrapolate=False):
     # the L1 reference is O(N^2): its cost guard counts steps to the time limit, the run stops at the wall (~4/S)
@@ -148,6 +151,42 @@ def peak_to_target(target=1e-6, quick=False):
             "peak_rel_error": None, "reference_steps": ref.info["steps"]}
 
 
+def accuracy_versus_radau(scheme=ADAPTIVE_SCHEME):
+    """The adaptive engine (numerics.scheme = scheme) vs Radau at equal or better accuracy on the history-free
+    Table 1 case, both against the converged reference: for each target error the cheapest of each that meets it."""
+    ref = scipy_no_history(scenario(250, basset=False), 1e-13, atol_scale=1e-13)
+    accuracy = []
+    for target in (1e-4, 1e-6, 1e-8):
+        found = None
+        # (rtol bounds the local error of a step: the error of the run is ~1e2-1e3 rtol on this case with bdf2 and
+        # ~1 rtol with bdf2x, so the ladder goes down to target / 1e4, within numerics.rtol >= 1e-12)
+        for rtol in sorted(set(np.maximum(target * np.geomspace(10.0, 1e-4, 16), 1e-12).tolist()), reverse=True):
+            num = tf.Numerics(adaptive=True, rtol=rtol, scheme=scheme)
+            sc = tf.presets.scenario(shear_rate_1_s=1000.0, numerics=num, variant="no_basset")
+            tf.simulate(sc)  # compiled and the step sizes warmed up outside the timing
+            e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)
+            e_err = error_vs_reference(tr.t[:-1], tr.tension[:-1], ref)
+            if e_err <= target:
+                found = (e_s, e_err, float(rtol), tr.info["steps"])
+                break
+        sc_plain = scenario(250, basset=False)
+        s_found = None
+        for rtol in (target * 10, target, target / 10, target / 100, target / 1000):
+            s_s, (t_end, fn) = timed(lambda rtol=rtol, sc=sc_plain: scipy_no_history(sc, rtol, atol_scale=rtol))
+            g = np.linspace(0.0, min(t_end, ref[0]), 2000)
+            s_err = error_vs_reference(g, fn(g), ref)
+            if s_err <= target:
+                s_found = (s_s, s_err)
+                break
+        accuracy.append({"target": target, "scheme": scheme, "engine_s": found[0] if found else None,
+                         "engine_error": found[1] if found else None,
+                         "engine_rtol": found[2] if found else None, "engine_steps": found[3] if found else None,
+                         "scipy_s": s_found[0] if s_found else None,
+                         "scipy_error": s_found[1] if s_found else None,
+                         "speedup_vs_scipy": (s_found[0] / found[0]) if (found and s_found) else None})
+    return accuracy
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
@@ -204,38 +243,7 @@ def main(argv=None):
             "n_exp_modes": fast.info["n_exp_modes"],
         })
 
-    # the adaptive second-order engine vs Radau at equal or better accuracy, both against the converged reference
-    ref = scipy_no_history(scenario(250, basset=False), 1e-13, atol_scale=1e-13)
-    accuracy = []
-    for target in (1e-4, 1e-6, 1e-8):
-        found = None
-        # (rtol bounds the local error of a step: the error of the run is ~1e2-1e3 rtol on this case, so the
-        # ladder goes down to target / 1e4, within numerics.rtol >= 1e-12)
-        for rtol in sorted(set(np.maximum(target * np.geomspace(10.0, 1e-4, 16), 1e-12).tolist()), reverse=True):
-            num = tf.Numerics(adaptive=True, rtol=rtol)
-            sc = tf.presets.scenario(shear_rate_1_s=1000.0, numerics=num)
-            sc = sc.replace(forces=sc.forces.variant("no_basset"))
-            tf.simulate(sc)  # compiled and the step sizes warmed up outside the timing
-            e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)
-            e_err = error_vs_reference(tr.t[:-1], tr.tension[:-1], ref)
-            if e_err <= target:
-                found = (e_s, e_err, float(rtol), tr.info["steps"])
-                break
-        sc_plain = scenario(250, basset=False)
-        s_found = None
-        for rtol in (target * 10, target, target / 10, target / 100, target / 1000):
-            s_s, (t_end, fn) = timed(lambda rtol=rtol, sc=sc_plain: scipy_no_history(sc, rtol, atol_scale=rtol))
-            g = np.linspace(0.0, min(t_end, ref[0]), 2000)
-            s_err = error_vs_reference(g, fn(g), ref)
-            if s_err <= target:
-                s_found = (s_s, s_err)
-                break
-        accuracy.append({"target": target, "engine_s": found[0] if found else None,
-                         "engine_error": found[1] if found else None,
-                         "engine_rtol": found[2] if found else None, "engine_steps": found[3] if found else None,
-                         "scipy_s": s_found[0] if s_found else None,
-                         "scipy_error": s_found[1] if s_found else None,
-                         "speedup_vs_scipy": (s_found[0] / found[0]) if (found and s_found) else None})
+    accuracy = accuracy_versus_radau()
 
     # measured order of the default scheme on the settling sphere with the Basset force (closed form)
     errs, ns = [], []
@@ -301,7 +309,7 @@ def main(argv=None):
           " is <= the engine's ('-': none down to 1e-10). Richardson: numerics.extrapolate (runs at n and 2n).")
     print(f"Tables 1 and 2 (64 runs): exp {tables['exp']:.3f} s, l1 {tables['l1']:.3f} s")
     print()
-    print("Adaptive second-order engine vs solve_ivp (Radau), history-free model, both against the reference")
+    print(f"Adaptive engine ({ADAPTIVE_SCHEME}) vs solve_ivp (Radau), history-free model, both against the reference")
     print(f"{'target':>8} {'engine (s)':>10} {'error':>9} {'scipy (s)':>10} {'error':>9} {'vs scipy':>9}")
     for a in accuracy:
         print(f"{a['target']:>8.0e} {f(a['engine_s'], '.4g'):>10} {f(a['engine_error'], '.2e'):>9} "

@@ -44,11 +44,10 @@ def test_stokes_stiff_tether_matches_closed_form_at_the_scheme_order(scheme, exp
     assert errs[-1] < (3e-3 if scheme == "euler" else 2e-6)
 
 
-@pytest.mark.parametrize("scheme, expected", [("euler", 1.0), ("bdf2", 2.0)])
-def test_quasi_static_wall_corrected_tether_matches_ode(scheme, expected):
-    """Drag with C_x = f*(2h), C_y = Schaffer, no inertia: theta' = a S c^2/(a c^2 + b s^2) (physics.md §7)
-    against solve_ivp at rtol 1e-12: order 1 (euler) or 2 (bdf2), measured within 0.1."""
-    S, r, R = 100.0, 1e-6, 3e-6
+def _quasi_static_error(tr, S=100.0, r=1e-6, R=3e-6):
+    """max |T - T_ode| / max T_ode over the first 90 % of the run, on the wall-corrected quasi-static tether of
+    _stokes_scenario(parallel, normal): theta' = a S c^2/(a c^2 + b s^2) with a = f*(2h), b = Schaffer's factor
+    (physics.md §7), by solve_ivp at rtol 1e-12 on the run's own times."""
 
     def ab(th):
         h = R * math.cos(th) / r
@@ -59,19 +58,80 @@ def test_quasi_static_wall_corrected_tether_matches_ode(scheme, expected):
         c, s = math.cos(th[0]), math.sin(th[0])
         return [a * S * c * c / (a * c * c + b * s * s)]
 
-    errs = []
-    for steps in (100, 200, 400, 800, 1600):
-        tr = tf.simulate(_stokes_scenario(steps, scheme, parallel=True, normal=True))
-        sol = solve_ivp(rhs, (0, tr.t[-1]), [0.0], t_eval=tr.t, rtol=1e-12, atol=1e-14, method="DOP853")
-        th = sol.y[0]
-        a = np.array([ab(x)[0] for x in th])
-        b = np.array([ab(x)[1] for x in th])
-        c, s = np.cos(th), np.sin(th)
-        t_exact = 6 * math.pi * 1e-3 * r * R * S * a * b * c * s / (a * c * c + b * s * s)
-        mask = tr.t < 0.9 * tr.t[-1]
-        errs.append(np.max(np.abs(tr.tension[mask] - t_exact[mask])) / t_exact.max())
+    sol = solve_ivp(rhs, (0, tr.t[-1]), [0.0], t_eval=tr.t, rtol=1e-12, atol=1e-14, method="DOP853")
+    th = sol.y[0]
+    a = np.array([ab(x)[0] for x in th])
+    b = np.array([ab(x)[1] for x in th])
+    c, s = np.cos(th), np.sin(th)
+    t_exact = 6 * math.pi * 1e-3 * r * R * S * a * b * c * s / (a * c * c + b * s * s)
+    mask = tr.t < 0.9 * tr.t[-1]
+    return np.max(np.abs(tr.tension[mask] - t_exact[mask])) / t_exact.max()
+
+
+@pytest.mark.parametrize("scheme, expected", [("euler", 1.0), ("bdf2", 2.0)])
+def test_quasi_static_wall_corrected_tether_matches_ode(scheme, expected):
+    """Drag with C_x = f*(2h), C_y = Schaffer, no inertia: theta' = a S c^2/(a c^2 + b s^2) (physics.md §7)
+    against solve_ivp at rtol 1e-12: order 1 (euler) or 2 (bdf2), measured within 0.1."""
+    errs = [_quasi_static_error(tf.simulate(_stokes_scenario(steps, scheme, parallel=True, normal=True)))
+            for steps in (100, 200, 400, 800, 1600)]
     order = _order(errs)
     assert np.all(np.abs(order[1:] - expected) < 0.1), order
+
+
+@pytest.mark.parametrize("scheme, expected", [("bdf2", 2.0), ("bdf2x", 3.0)])
+def test_adaptive_quasi_static_tether_order_in_the_number_of_steps(scheme, expected):
+    """Adaptive steps on the same wall-corrected quasi-static tether against solve_ivp at rtol 1e-12: the error
+    falls like N^-p in the number of steps N, p = 2 (bdf2) or 3 (bdf2x: each step less Milne's estimate of its
+    local error), each slope over rtol 1e-5 ... 1e-8 within 0.15 (measured 1.93-2.03 and 2.93-2.98); bdf2x is
+    within 10 rtol of the solution (measured 1.0 rtol at rtol 1e-8), bdf2 some 100 rtol off."""
+    n, e = [], []
+    for rtol in (1e-5, 1e-6, 1e-7, 1e-8):
+        sc = _stokes_scenario(100, "bdf2", parallel=True, normal=True)
+        tr = tf.simulate(sc.replace(numerics=tf.Numerics(adaptive=True, rtol=rtol, scheme=scheme)))
+        assert tr.status == "ok" and tr.info["adaptive"] and tr.info["scheme"] == scheme
+        n.append(tr.info["steps"])
+        e.append(_quasi_static_error(tr))
+    slopes = -np.diff(np.log(e)) / np.diff(np.log(n))
+    assert np.all(np.abs(slopes - expected) < 0.15), (n, e, slopes)
+    if scheme == "bdf2x":
+        assert e[-1] < 10 * 1e-8, e
+
+
+def _inertial_tension_error(S, scheme, rtol):
+    """(run, error) on the stiff inertial relaxation: r = 5 um, inertia and added mass on, no Basset force, the
+    tension at the run's steps against bdf2 at rtol 1e-11 (max relative to the peak)."""
+
+    def run(sch, tol):
+        num = tf.Numerics(adaptive=True, rtol=tol, scheme=sch)
+        return tf.simulate(tf.presets.scenario(radius_m=5e-6, shear_rate_1_s=S, numerics=num, variant="no_basset"))
+
+    ref = run("bdf2", 1e-11)
+    tr = run(scheme, rtol)
+    m = tr.t <= ref.t[-2]
+    return tr, np.max(np.abs(tr.tension[m] - np.interp(tr.t[m], ref.t, ref.tension))) / np.max(ref.tension)
+
+
+@pytest.mark.parametrize("S", [10.0, 1e4])
+def test_bdf2x_is_stable_and_more_accurate_on_the_stiff_inertial_relaxation(S):
+    """The local extrapolation keeps the step stable where the inertial time is far below the step (r = 5 um,
+    inertia and added mass on, S = 10 and 1e4 1/s): the run is ok, with about as many steps as bdf2 (within
+    10 %), and its error at rtol 1e-6 is below 2e-6 and a fifth of bdf2's (measured 6.0e-7 vs 1.1e-5 at S = 10,
+    8.6e-7 vs 1.3e-5 at S = 1e4)."""
+    tx, ex = _inertial_tension_error(S, "bdf2x", 1e-6)
+    t2, e2 = _inertial_tension_error(S, "bdf2", 1e-6)
+    assert tx.status == "ok" and t2.status == "ok"
+    assert abs(tx.info["steps"] / t2.info["steps"] - 1) < 0.1, (tx.info["steps"], t2.info["steps"])
+    assert ex < 2e-6 and ex < e2 / 5, (ex, e2)
+
+
+def test_bdf2x_is_refused_without_adaptive_steps_or_with_the_basset_force():
+    """bdf2x extrapolates with the adaptive error estimate of the history-free step: uniform steps or the Basset
+    force are refused, naming the way out."""
+    with pytest.raises(tf.ParameterError, match="adaptive = true"):
+        tf.Numerics(scheme="bdf2x")
+    with pytest.raises(tf.ParameterError, match="forces.basset = false"):
+        tf.presets.scenario(numerics=tf.Numerics(adaptive=True, scheme="bdf2x"))
+    assert tf.Numerics(adaptive=True, scheme="bdf2x").order == 3
 
 
 def settling(ratio, tau_end, scheme="bdf2", n_per_a=None, rtol=None, history="exp"):

@@ -34,7 +34,7 @@ F_INERTIA = 9
 F_ADDED = 10
 F_HIST = 11  # HIST_EXACT or HIST_EXP
 F_SAVE = 12  # initial recording stride (steps per row; the buffer is thinned as it fills)
-F_SCHEME = 13  # SCHEME_EULER or SCHEME_BDF2
+F_SCHEME = 13  # SCHEME_EULER, SCHEME_BDF2 or SCHEME_BDF2X
 F_ADAPTIVE = 14  # 0 uniform step, 1 error-controlled step
 F_KIND = 15  # the tether kind (KIND_*)
 F_NBREAK = 16  # number of breakpoints of S(t) the step lands on
@@ -54,6 +54,7 @@ HIST_EXACT = 0  # product integration of the interpolant over every interval (O(
 HIST_EXP = 1  # the newest interval exact, the older ones through the exponential modes (O(N_exp) a step)
 SCHEME_EULER = 0  # physics.md §7: backward Euler in the velocity, lagged geometry, L1 history (first order)
 SCHEME_BDF2 = 1  # BDF2 with extrapolated geometry and the quadratic-interpolant history (second order)
+SCHEME_BDF2X = 2  # adaptive BDF2 with local extrapolation by Milne's estimate (third order, history-free)
 
 # --- tether kinds (tethers.REGISTRY) --------------------------------------------------------------------------
 KIND_FREE = 0

@@ -60,6 +60,8 @@ MODEL_CHOICES = {
     },
     "scheme": {
         "bdf2": (K.SCHEME_BDF2, "second order: BDF2, extrapolated geometry, quadratic-interpolant history"),
+        "bdf2x": (K.SCHEME_BDF2X, "adaptive, history-free: BDF2 with local extrapolation by its error estimate "
+                  "(third order)"),
         "euler": (K.SCHEME_EULER, "first order: physics.md §7's semi-implicit step (how the paper was computed)"),
     },
 }
@@ -295,8 +297,10 @@ def _stop_height_keyword(cls):
 class Numerics:
     """How the equations are stepped (physics.md §7; :mod:`tetherflow.engine.loop`).
 
-    scheme: "bdf2" (second order, the default) or "euler" (physics.md §7's first-order semi-implicit step, how
-    the paper's numbers were made).
+    scheme: "bdf2" (second order, the default), "euler" (physics.md §7's first-order semi-implicit step, how
+    the paper's numbers were made) or "bdf2x" (adaptive steps without the Basset force only: each accepted BDF2
+    step less Milne's estimate of its local error, third order; the error test still controls the second-order
+    estimate, so a given rtol gives a smaller error than with bdf2).
     steps_per_shear_time: uniform steps per natural time unit (dt = unit / n); the unit is 1/S (S the largest shear
     rate of the flow), or the time the cell takes to settle through its tether's rest distance when that is
     shorter (near-zero shear: the cell then falls to the wall under its weight). 400 converges Table 1.
@@ -388,11 +392,14 @@ class Numerics:
             raise ParameterError("numerics.extrapolate needs uniform steps: use adaptive = false, or give rtol")
         if self.adaptive and self.dt_s is not None:
             raise ParameterError("numerics.dt_s sets a uniform step: it cannot go with adaptive = true")
+        if self.scheme == "bdf2x" and not self.adaptive:
+            raise ParameterError("numerics.scheme = 'bdf2x' extrapolates with the adaptive error estimate: use "
+                                 "adaptive = true, or scheme = 'bdf2'")
 
     @property
     def order(self) -> int:
-        """The scheme's order of accuracy (1 for euler, 2 for bdf2)."""
-        return 2 if self.scheme == "bdf2" else 1
+        """The scheme's order of accuracy (1 for euler, 2 for bdf2, 3 for bdf2x)."""
+        return {"bdf2": 2, "bdf2x": 3}.get(self.scheme, 1)
 
 
 @dataclass(frozen=True)
@@ -421,6 +428,9 @@ class Scenario:
         r = self.cell.radius_m
         r0 = self.start_distance_m
         num = self.numerics
+        if num.scheme == "bdf2x" and self.forces.basset:
+            raise ParameterError("numerics.scheme = 'bdf2x' is for the history-free model: use forces.basset = "
+                                 "false, or scheme = 'bdf2'")
         stop = self.stop_height_m
         if num.stop_height_m is not None:
             lo = C.STOP_HEIGHT_RANGE_RADII[0]

@@ -69,6 +69,7 @@ from .._codes import (
     P_STOPY,
     P_TMAX,
     SCHEME_BDF2,
+    SCHEME_BDF2X,
     STOP_NONFINITE,
     STOP_TIME,
     STOP_WALL,
@@ -95,6 +96,9 @@ from .step import extension, frame, position, predict, tether_start
 #: (BDF2, quadratic predictor; uniform-step constants -2/9 and 1: 2/9 / (1 + 2/9) = 2/11).
 MILNE_C1 = 0.5
 MILNE_C2 = 2.0 / 11.0
+#: bdf2x: the fraction of (corrector - predictor) taken off an accepted BDF2 step: Milne's estimate of its local
+#: error (the sign measured: the opposite one diverges at once on the history-free Table 1 case)
+LOCAL_X = MILNE_C2
 #: PI controller (Gustafsson 1991): exponents 0.7/(p+1) and 0.4/(p+1), safety 0.9, growth within [0.2, 5].
 PI_KI = 0.7
 PI_KP = 0.4
@@ -141,8 +145,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     """
     kind = flags[F_KIND]
     has_bond = bint[0] != 0
-    order = 2 if flags[F_SCHEME] == SCHEME_BDF2 else 1
+    order = 2 if (flags[F_SCHEME] == SCHEME_BDF2 or flags[F_SCHEME] == SCHEME_BDF2X) else 1
     adaptive = flags[F_ADAPTIVE] != 0
+    local_x = flags[F_SCHEME] == SCHEME_BDF2X and adaptive
     basset = flags[F_BASSET] != 0
     use_exp = flags[F_HIST] == HIST_EXP
     lift_on = flags[F_LIFT] != 0
@@ -210,6 +215,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     mT = np.zeros(3)
     mvx = np.zeros(3)
     mvy = np.zeros(3)
+    mg = np.zeros((3, N_G))
+    for i in range(N_G):
+        mg[2, i] = gn[i]
     mt[2] = 0.0
     mx[2] = x0
     my[2] = y0
@@ -333,6 +341,18 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             diag[D_REJECTED] += 1.0
             h = max(h_min, h * max(GROW_MIN, SAFETY * err ** (-1.0 / (ord_eff + 1))))
             landed = False
+        # -- bdf2x: local extrapolation (the accepted BDF2 values less Milne's estimate of their local error, so
+        # that the step is third order; the error test above still controls the second-order error)
+        if local_x and ord_eff == 2 and n_since_restart >= 3:
+            la, lb, lc = _extrapolation_weights(2, t_new, mt[0], mt[1], mt[2])
+            for i in range(N_G):
+                pg = la * mg[0, i] + lb * mg[1, i] + lc * mg[2, i]
+                if pg == pg:
+                    gnew[i] -= LOCAL_X * (gnew[i] - pg)
+            vx -= LOCAL_X * (vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2]))
+            vy -= LOCAL_X * (vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2]))
+            ten_new -= LOCAL_X * (ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2]))
+            x_new, y_new = position(kind, gnew)
         # -- accepted: the components, the history, the bond, the diagnostics, the row ---------------------------
         if not ok:
             diag[D_SOLVER_FAIL] += 1.0
@@ -397,6 +417,10 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 mT[i] = mT[i + 1]
                 mvx[i] = mvx[i + 1]
                 mvy[i] = mvy[i + 1]
+                for j in range(N_G):
+                    mg[i, j] = mg[i + 1, j]
+            for j in range(N_G):
+                mg[2, j] = gnew[j]
             mvx[2] = vx
             mvy[2] = vy
             mt[2] = t
