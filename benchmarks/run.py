@@ -12,6 +12,7 @@ and prints scenario, steps, wall time of each, speed-up and the largest relative
 (a) and (b). A second table times regenerating Tables 1 and 2 (64 runs) with each history method.
 
     python benchmarks/run.py [--json] [--quick]
+    python benchmarks/run.py --accuracy-only [--scheme bdf2] [--repeat 3]   (the adaptive engine vs Radau only)
 """
 
 from __future__ import annotations
@@ -187,12 +188,46 @@ def accuracy_versus_radau(scheme=ADAPTIVE_SCHEME):
     return accuracy
 
 
+def accuracy_only(scheme, repeat, as_json):
+    """accuracy_versus_radau ``repeat`` times; per target the median speed-up, with every pass's times."""
+    tf.simulate(scenario(50, basset=False))
+    passes = [accuracy_versus_radau(scheme) for _ in range(repeat)]
+    rows = []
+    for k in range(len(passes[0])):
+        ps = [p[k] for p in passes]
+        ok = [p["speedup_vs_scipy"] for p in ps if p["speedup_vs_scipy"] is not None]
+        rows.append({"target": ps[0]["target"], "scheme": scheme, "engine_rtol": ps[0]["engine_rtol"],
+                     "engine_steps": ps[0]["engine_steps"], "engine_error": ps[0]["engine_error"],
+                     "scipy_error": ps[0]["scipy_error"],
+                     "engine_s": [p["engine_s"] for p in ps], "scipy_s": [p["scipy_s"] for p in ps],
+                     "speedups": [p["speedup_vs_scipy"] for p in ps],
+                     "median_speedup": float(np.median(ok)) if ok else None})
+    if as_json:
+        print(json.dumps(rows))
+        return
+    print(f"Adaptive engine ({scheme}) vs solve_ivp (Radau), history-free model, median of {repeat} passes")
+    print(f"{'target':>8} {'steps':>7} {'engine (ms)':>11} {'error':>9} {'scipy (ms)':>10} {'speed-up':>9}")
+    for a in rows:
+        e_ms = np.median([x for x in a["engine_s"] if x is not None] or [np.nan]) * 1e3
+        s_ms = np.median([x for x in a["scipy_s"] if x is not None] or [np.nan]) * 1e3
+        sp = "-" if a["median_speedup"] is None else f"{a['median_speedup']:.1f}x"
+        err = "-" if a["engine_error"] is None else f"{a['engine_error']:.2e}"
+        print(f"{a['target']:>8.0e} {a['engine_steps'] or 0:>7d} {e_ms:>11.4g} {err:>9} {s_ms:>10.4g} {sp:>9}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="only 10^3 and 10^4 steps")
     ap.add_argument("--max-reference-s", type=float, default=60.0, help="skip L1 runs predicted to take longer")
+    ap.add_argument("--accuracy-only", action="store_true",
+                    help="only the adaptive engine vs Radau (median of --repeat passes)")
+    ap.add_argument("--scheme", default=ADAPTIVE_SCHEME, help="numerics.scheme of the adaptive runs")
+    ap.add_argument("--repeat", type=int, default=3, help="passes of --accuracy-only")
     args = ap.parse_args(argv)
+    if args.accuracy_only:
+        accuracy_only(args.scheme, args.repeat, args.json)
+        return
 
     # compile everything once, outside the timings
     for h in ("exp", "l1"):

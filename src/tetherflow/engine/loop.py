@@ -10,6 +10,14 @@ Schemes (``flags[F_SCHEME]``):
   positions (L-stable: the fast inertial and spring modes are damped, not rung), the geometry and the lift's
   velocity extrapolated linearly from the last two steps (second order, no iteration), and the history with the
   quadratic interpolant (Daitche 2013). Second order; the first step is backward Euler.
+- ``bdf2x`` (adaptive steps, no Basset force; refused otherwise): ``bdf2`` with local extrapolation, each
+  accepted step less Milne's estimate of its local error (the coordinates g, the velocity and the tension, by the
+  same factor and the same quadratic predictor as the error test), which makes it third order (measured 2.93-2.98
+  on the wall-corrected quasi-static tether, tests/test_engine.py). The error test still measures the
+  second-order estimate, so a given rtol gives a smaller error, not fewer steps: on the history-free Table 1 case
+  the error is ~1 rtol (bdf2: ~100-1000 rtol), 1e-8 in 1624 steps where bdf2 takes 14964. Stable on the stiff
+  inertial relaxation (r = 5 um, S = 10 ... 1e4 1/s); on the Hookean tether (whose error is not in the asymptotic
+  regime) it gains nothing, so bdf2 stays the default.
 
 Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``): the local error of position,
 velocity and tension (the stiff rod: with its frame at the end of the step, see n_pass) is estimated by Milne's
