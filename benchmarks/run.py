@@ -12,6 +12,7 @@ and prints scenario, steps, wall time of each, speed-up and the largest relative
 (a) and (b). A second table times regenerating Tables 1 and 2 (64 runs) with each history method.
 
     python benchmarks/run.py [--json] [--quick]
+    python benchmarks/run.py --accuracy-only [--scheme bdf2] [--repeat 3]   (the adaptive engine vs Radau only)
 """
 
 from __future__ import annotations
@@ -32,6 +33,9 @@ from tetherflow.reproduce.tables import compute_table
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from closed_forms import settling_basset_velocity  # noqa: E402  (the test suite's closed forms, one copy)
+
+#: the scheme of the adaptive runs against Radau: BDF2 with local extrapolation (third order, history-free)
+ADAPTIVE_SCHEME = "bdf2x"
 
 
 def scenario(steps_per, history="exp", basset=True, s=1000.0, extrapolate=False):
@@ -148,12 +152,82 @@ def peak_to_target(target=1e-6, quick=False):
             "peak_rel_error": None, "reference_steps": ref.info["steps"]}
 
 
+def accuracy_versus_radau(scheme=ADAPTIVE_SCHEME):
+    """The adaptive engine (numerics.scheme = scheme) vs Radau at equal or better accuracy on the history-free
+    Table 1 case, both against the converged reference: for each target error the cheapest of each that meets it."""
+    ref = scipy_no_history(scenario(250, basset=False), 1e-13, atol_scale=1e-13)
+    accuracy = []
+    for target in (1e-4, 1e-6, 1e-8):
+        found = None
+        # (rtol bounds the local error of a step: the error of the run is ~1e2-1e3 rtol on this case with bdf2 and
+        # ~1 rtol with bdf2x, so the ladder goes down to target / 1e4, within numerics.rtol >= 1e-12)
+        for rtol in sorted(set(np.maximum(target * np.geomspace(10.0, 1e-4, 16), 1e-12).tolist()), reverse=True):
+            num = tf.Numerics(adaptive=True, rtol=rtol, scheme=scheme)
+            sc = tf.presets.scenario(shear_rate_1_s=1000.0, numerics=num, variant="no_basset")
+            tf.simulate(sc)  # compiled and the step sizes warmed up outside the timing
+            e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)
+            e_err = error_vs_reference(tr.t[:-1], tr.tension[:-1], ref)
+            if e_err <= target:
+                found = (e_s, e_err, float(rtol), tr.info["steps"])
+                break
+        sc_plain = scenario(250, basset=False)
+        s_found = None
+        for rtol in (target * 10, target, target / 10, target / 100, target / 1000):
+            s_s, (t_end, fn) = timed(lambda rtol=rtol, sc=sc_plain: scipy_no_history(sc, rtol, atol_scale=rtol))
+            g = np.linspace(0.0, min(t_end, ref[0]), 2000)
+            s_err = error_vs_reference(g, fn(g), ref)
+            if s_err <= target:
+                s_found = (s_s, s_err)
+                break
+        accuracy.append({"target": target, "scheme": scheme, "engine_s": found[0] if found else None,
+                         "engine_error": found[1] if found else None,
+                         "engine_rtol": found[2] if found else None, "engine_steps": found[3] if found else None,
+                         "scipy_s": s_found[0] if s_found else None,
+                         "scipy_error": s_found[1] if s_found else None,
+                         "speedup_vs_scipy": (s_found[0] / found[0]) if (found and s_found) else None})
+    return accuracy
+
+
+def accuracy_only(scheme, repeat, as_json):
+    """accuracy_versus_radau ``repeat`` times; per target the median speed-up, with every pass's times."""
+    tf.simulate(scenario(50, basset=False))
+    passes = [accuracy_versus_radau(scheme) for _ in range(repeat)]
+    rows = []
+    for k in range(len(passes[0])):
+        ps = [p[k] for p in passes]
+        ok = [p["speedup_vs_scipy"] for p in ps if p["speedup_vs_scipy"] is not None]
+        rows.append({"target": ps[0]["target"], "scheme": scheme, "engine_rtol": ps[0]["engine_rtol"],
+                     "engine_steps": ps[0]["engine_steps"], "engine_error": ps[0]["engine_error"],
+                     "scipy_error": ps[0]["scipy_error"],
+                     "engine_s": [p["engine_s"] for p in ps], "scipy_s": [p["scipy_s"] for p in ps],
+                     "speedups": [p["speedup_vs_scipy"] for p in ps],
+                     "median_speedup": float(np.median(ok)) if ok else None})
+    if as_json:
+        print(json.dumps(rows))
+        return
+    print(f"Adaptive engine ({scheme}) vs solve_ivp (Radau), history-free model, median of {repeat} passes")
+    print(f"{'target':>8} {'steps':>7} {'engine (ms)':>11} {'error':>9} {'scipy (ms)':>10} {'speed-up':>9}")
+    for a in rows:
+        e_ms = np.median([x for x in a["engine_s"] if x is not None] or [np.nan]) * 1e3
+        s_ms = np.median([x for x in a["scipy_s"] if x is not None] or [np.nan]) * 1e3
+        sp = "-" if a["median_speedup"] is None else f"{a['median_speedup']:.1f}x"
+        err = "-" if a["engine_error"] is None else f"{a['engine_error']:.2e}"
+        print(f"{a['target']:>8.0e} {a['engine_steps'] or 0:>7d} {e_ms:>11.4g} {err:>9} {s_ms:>10.4g} {sp:>9}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--quick", action="store_true", help="only 10^3 and 10^4 steps")
     ap.add_argument("--max-reference-s", type=float, default=60.0, help="skip L1 runs predicted to take longer")
+    ap.add_argument("--accuracy-only", action="store_true",
+                    help="only the adaptive engine vs Radau (median of --repeat passes)")
+    ap.add_argument("--scheme", default=ADAPTIVE_SCHEME, help="numerics.scheme of the adaptive runs")
+    ap.add_argument("--repeat", type=int, default=3, help="passes of --accuracy-only")
     args = ap.parse_args(argv)
+    if args.accuracy_only:
+        accuracy_only(args.scheme, args.repeat, args.json)
+        return
 
     # compile everything once, outside the timings
     for h in ("exp", "l1"):
@@ -204,38 +278,7 @@ def main(argv=None):
             "n_exp_modes": fast.info["n_exp_modes"],
         })
 
-    # the adaptive second-order engine vs Radau at equal or better accuracy, both against the converged reference
-    ref = scipy_no_history(scenario(250, basset=False), 1e-13, atol_scale=1e-13)
-    accuracy = []
-    for target in (1e-4, 1e-6, 1e-8):
-        found = None
-        # (rtol bounds the local error of a step: the error of the run is ~1e2-1e3 rtol on this case, so the
-        # ladder goes down to target / 1e4, within numerics.rtol >= 1e-12)
-        for rtol in sorted(set(np.maximum(target * np.geomspace(10.0, 1e-4, 16), 1e-12).tolist()), reverse=True):
-            num = tf.Numerics(adaptive=True, rtol=rtol)
-            sc = tf.presets.scenario(shear_rate_1_s=1000.0, numerics=num)
-            sc = sc.replace(forces=sc.forces.variant("no_basset"))
-            tf.simulate(sc)  # compiled and the step sizes warmed up outside the timing
-            e_s, tr = timed(lambda sc=sc: tf.simulate(sc), repeat=3)
-            e_err = error_vs_reference(tr.t[:-1], tr.tension[:-1], ref)
-            if e_err <= target:
-                found = (e_s, e_err, float(rtol), tr.info["steps"])
-                break
-        sc_plain = scenario(250, basset=False)
-        s_found = None
-        for rtol in (target * 10, target, target / 10, target / 100, target / 1000):
-            s_s, (t_end, fn) = timed(lambda rtol=rtol, sc=sc_plain: scipy_no_history(sc, rtol, atol_scale=rtol))
-            g = np.linspace(0.0, min(t_end, ref[0]), 2000)
-            s_err = error_vs_reference(g, fn(g), ref)
-            if s_err <= target:
-                s_found = (s_s, s_err)
-                break
-        accuracy.append({"target": target, "engine_s": found[0] if found else None,
-                         "engine_error": found[1] if found else None,
-                         "engine_rtol": found[2] if found else None, "engine_steps": found[3] if found else None,
-                         "scipy_s": s_found[0] if s_found else None,
-                         "scipy_error": s_found[1] if s_found else None,
-                         "speedup_vs_scipy": (s_found[0] / found[0]) if (found and s_found) else None})
+    accuracy = accuracy_versus_radau()
 
     # measured order of the default scheme on the settling sphere with the Basset force (closed form)
     errs, ns = [], []
@@ -301,7 +344,7 @@ def main(argv=None):
           " is <= the engine's ('-': none down to 1e-10). Richardson: numerics.extrapolate (runs at n and 2n).")
     print(f"Tables 1 and 2 (64 runs): exp {tables['exp']:.3f} s, l1 {tables['l1']:.3f} s")
     print()
-    print("Adaptive second-order engine vs solve_ivp (Radau), history-free model, both against the reference")
+    print(f"Adaptive engine ({ADAPTIVE_SCHEME}) vs solve_ivp (Radau), history-free model, both against the reference")
     print(f"{'target':>8} {'engine (s)':>10} {'error':>9} {'scipy (s)':>10} {'error':>9} {'vs scipy':>9}")
     for a in accuracy:
         print(f"{a['target']:>8.0e} {f(a['engine_s'], '.4g'):>10} {f(a['engine_error'], '.2e'):>9} "

@@ -10,6 +10,14 @@ Schemes (``flags[F_SCHEME]``):
   positions (L-stable: the fast inertial and spring modes are damped, not rung), the geometry and the lift's
   velocity extrapolated linearly from the last two steps (second order, no iteration), and the history with the
   quadratic interpolant (Daitche 2013). Second order; the first step is backward Euler.
+- ``bdf2x`` (adaptive steps, no Basset force; refused otherwise): ``bdf2`` with local extrapolation, each
+  accepted step less Milne's estimate of its local error (the coordinates g, the velocity and the tension, by the
+  same factor and the same quadratic predictor as the error test), which makes it third order (measured 2.93-2.98
+  on the wall-corrected quasi-static tether, tests/test_engine.py). The error test still measures the
+  second-order estimate, so a given rtol gives a smaller error, not fewer steps: on the history-free Table 1 case
+  the error is ~1 rtol (bdf2: ~100-1000 rtol), 1e-8 in 1624 steps where bdf2 takes 14964. Stable on the stiff
+  inertial relaxation (r = 5 um, S = 10 ... 1e4 1/s); on the Hookean tether (whose error is not in the asymptotic
+  regime) it gains nothing, so bdf2 stays the default.
 
 Steps are uniform (``steps_per_shear_time``) or adaptive (``flags[F_ADAPTIVE]``): the local error of position,
 velocity and tension (the stiff rod: with its frame at the end of the step, see n_pass) is estimated by Milne's
@@ -69,6 +77,7 @@ from .._codes import (
     P_STOPY,
     P_TMAX,
     SCHEME_BDF2,
+    SCHEME_BDF2X,
     STOP_NONFINITE,
     STOP_TIME,
     STOP_WALL,
@@ -95,6 +104,9 @@ from .step import extension, frame, position, predict, tether_start
 #: (BDF2, quadratic predictor; uniform-step constants -2/9 and 1: 2/9 / (1 + 2/9) = 2/11).
 MILNE_C1 = 0.5
 MILNE_C2 = 2.0 / 11.0
+#: bdf2x: the fraction of (corrector - predictor) taken off an accepted BDF2 step: Milne's estimate of its local
+#: error (the sign measured: the opposite one diverges at once on the history-free Table 1 case)
+LOCAL_X = MILNE_C2
 #: PI controller (Gustafsson 1991): exponents 0.7/(p+1) and 0.4/(p+1), safety 0.9, growth within [0.2, 5].
 PI_KI = 0.7
 PI_KP = 0.4
@@ -141,8 +153,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     """
     kind = flags[F_KIND]
     has_bond = bint[0] != 0
-    order = 2 if flags[F_SCHEME] == SCHEME_BDF2 else 1
+    order = 2 if (flags[F_SCHEME] == SCHEME_BDF2 or flags[F_SCHEME] == SCHEME_BDF2X) else 1
     adaptive = flags[F_ADAPTIVE] != 0
+    local_x = flags[F_SCHEME] == SCHEME_BDF2X and adaptive
     basset = flags[F_BASSET] != 0
     use_exp = flags[F_HIST] == HIST_EXP
     lift_on = flags[F_LIFT] != 0
@@ -210,6 +223,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
     mT = np.zeros(3)
     mvx = np.zeros(3)
     mvy = np.zeros(3)
+    mg = np.zeros((3, N_G))
+    for i in range(N_G):
+        mg[2, i] = gn[i]
     mt[2] = 0.0
     mx[2] = x0
     my[2] = y0
@@ -333,6 +349,18 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
             diag[D_REJECTED] += 1.0
             h = max(h_min, h * max(GROW_MIN, SAFETY * err ** (-1.0 / (ord_eff + 1))))
             landed = False
+        # -- bdf2x: local extrapolation (the accepted BDF2 values less Milne's estimate of their local error, so
+        # that the step is third order; the error test above still controls the second-order error)
+        if local_x and ord_eff == 2 and n_since_restart >= 3:
+            la, lb, lc = _extrapolation_weights(2, t_new, mt[0], mt[1], mt[2])
+            for i in range(N_G):
+                pg = la * mg[0, i] + lb * mg[1, i] + lc * mg[2, i]
+                if pg == pg:
+                    gnew[i] -= LOCAL_X * (gnew[i] - pg)
+            vx -= LOCAL_X * (vx - (la * mvx[0] + lb * mvx[1] + lc * mvx[2]))
+            vy -= LOCAL_X * (vy - (la * mvy[0] + lb * mvy[1] + lc * mvy[2]))
+            ten_new -= LOCAL_X * (ten_new - (la * mT[0] + lb * mT[1] + lc * mT[2]))
+            x_new, y_new = position(kind, gnew)
         # -- accepted: the components, the history, the bond, the diagnostics, the row ---------------------------
         if not ok:
             diag[D_SOLVER_FAIL] += 1.0
@@ -397,6 +425,10 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 mT[i] = mT[i + 1]
                 mvx[i] = mvx[i + 1]
                 mvy[i] = mvy[i + 1]
+                for j in range(N_G):
+                    mg[i, j] = mg[i + 1, j]
+            for j in range(N_G):
+                mg[2, j] = gnew[j]
             mvx[2] = vx
             mvy[2] = vy
             mt[2] = t
