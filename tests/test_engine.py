@@ -409,3 +409,19 @@ def test_fluid_force_is_the_engines_quasi_steady_force():
 
     lift_only = sc.replace(forces=tf.ForceModel(parallel=False, normal=False, buoyancy=False))
     assert fluid_force(lift_only)(r, 0.0, 0.0, s)[1] == pytest.approx(9.288 * rho_f * s**2 * r**4, rel=1e-3)
+
+
+@pytest.mark.parametrize(("shear", "variant"), [("1000 1/s", "full"), ("2300 1/s", "no_basset")])
+def test_adaptive_pilus_runs_through_its_regime_switches(shear, variant):
+    """Adaptive steps on the type 1 pilus (issue 12: steps concentrate where it goes taut and uncoils): the run is
+    ok, with no step at the floor, and its peak tension and time to the wall agree with a uniform run at 8000 steps
+    per 1/S (itself converged to ~1e-7 in the peak)."""
+    sc = tf.presets.scenario(radius="1.5 um", length="3 um", shear_rate=shear, tether=tf.HelixPilus(length="3 um"),
+                             variant=variant, numerics=tf.Numerics(adaptive=True, rtol=1e-6))
+    tr = tf.simulate(sc)
+    ref = tf.simulate(sc.replace(numerics=tf.Numerics(steps_per_shear_time=8000)))
+    assert tr.status == "ok" and ref.status == "ok", (tr.invalid, ref.invalid)
+    assert tr.info["diagnostics"]["step_underflow"] == 0
+    assert tr.info["steps"] < 1000 < ref.info["steps"]
+    assert tr.peak()[1] == pytest.approx(ref.peak()[1], rel=5e-5)
+    assert tr.data["t"][-1] == pytest.approx(ref.data["t"][-1], rel=2e-3)
