@@ -342,8 +342,9 @@ def run_loop(p, flags, tp, st, sv, breaks, out, prev, hw, hrates, hz, hlast, hcl
                 if kind == KIND_HELIX:
                     # the pilus: tension and velocity are the algebraic variables of its constraint (the Lagrange
                     # multiplier while it is clamped coiled or fully uncoiled, the root of the uncoiling law while
-                    # it uncoils) and they kink where it switches; as in DAE solvers (Hairer & Wanner 1996, VII.8:
-                    # index-2 components left out of the error norm) only the position is tested. With them in,
+                    # it uncoils) and they kink where it switches; only the position is tested, as DAE codes treat
+                    # index-2 components (Hairer & Wanner, Solving ODEs II, ch. VII; RADAU5 scales their error by the
+                    # step, here it is left out). With them in,
                     # every adaptive pilus run stalled at the smallest step at the coiled -> uncoiling switch
                     # (36-110 steps there, status invalid); without, 190-250 steps, none rejected, peak tension
                     # within 2e-5 of a uniform 8000-steps-per-1/S run at rtol 1e-6 (tests/test_engine.py).
