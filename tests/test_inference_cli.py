@@ -204,3 +204,40 @@ def test_markov_fit_file_round_trip(tmp_path):
     assert bond.unbind_k0_1_s[0] == pytest.approx(ref.unbind_k0_1_s[0], rel=1e-10)
     assert np.allclose(bond.switch_k0_1_s, ref.switch_k0_1_s, rtol=1e-10, atol=0)
     assert "bond.unbind_x[0]" in prov["fixed"]
+
+
+def test_fit_errors_take_the_one_exit_code_path(tmp_path, monkeypatch):
+    """``tetherflow fit`` decides its exit codes as every other command does (cli._common.errors_to_exit_codes):
+    Ctrl-C is one line and 130, bad input one line and 2, and ``--debug`` shows the traceback instead."""
+    from tetherflow.inference import api
+
+    _copy(tmp_path, "inference_lifetimes_synthetic.csv")
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(api, "prepare", interrupted)
+    r = _run(tmp_path, ["inference_lifetimes_synthetic.csv", "--data", "lifetimes"])
+    assert r.exit_code == 130 and r.stderr.strip() == "error: interrupted", (r.exit_code, r.stderr)
+
+    def bad(*a, **k):
+        raise ParameterError("--model 'x' is not one of: bell")
+
+    monkeypatch.setattr(api, "prepare", bad)
+    r = _run(tmp_path, ["inference_lifetimes_synthetic.csv", "--data", "lifetimes"])
+    assert r.exit_code == 2 and r.stderr.strip() == "error: --model 'x' is not one of: bell", (r.exit_code, r.stderr)
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        r = runner.invoke(app, ["--debug", "fit", "inference_lifetimes_synthetic.csv", "--data", "lifetimes"])
+    finally:
+        os.chdir(cwd)
+    assert isinstance(r.exception, ParameterError), r.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["inference_lifetimes_synthetic.csv"]
+    # the same path as the other commands: the callback registered for "fit" is wrapped like "run"'s
+    from tetherflow.cli import app as the_app
+
+    wrapped = {c.name: c.callback for c in the_app.registered_commands}
+    assert all(getattr(wrapped[n], "__wrapped__", None) is not None for n in ("fit", "run", "tracks"))

@@ -1,7 +1,7 @@
 """The command line, thin: parse, validate, call the API, print or save.
 
 One module per command group (:mod:`.paper`: table, figure, simulate; :mod:`.scenario`: init, run, info, plot,
-presets; :mod:`.sweep`: sweep; :mod:`.tracks`: tracks; :mod:`.fit`: ``fit`` from :mod:`tetherflow.inference.cli`;
+presets; :mod:`.sweep`: sweep; :mod:`.tracks`: tracks; :mod:`.fit`: fit;
 :mod:`.warmup`: warmup), each registering on the one app of :mod:`._app`; :mod:`._common` turns errors into
 one-line messages and exit codes (see its docstring).
 

@@ -17,44 +17,18 @@ import importlib
 import sys
 
 import typer
-from typer.core import TyperCommand, TyperGroup
+from typer.core import TyperGroup
 
 from .._cache import SIMULATING_COMMANDS as _SIMULATING
 from ..validation import ParameterError
+from ._common import STATE, Command, PlainHelp, argument_placeholder, show_compile_note
+
+#: (``STATE``, ``Command`` and ``argument_placeholder`` live in :mod:`._common`, below the app; named here too.)
+__all__ = ["COMMANDS", "STATE", "Command", "Group", "app", "argument_placeholder", "load_commands",
+           "usage_error_line"]
 
 #: The click exceptions typer raises (typer vendors its own click from 0.2x on; older ones use click's).
 _click_exceptions = importlib.import_module(typer.BadParameter.__module__)
-
-
-class _PlainHelp:
-    """The ``-h/--help`` flag shown as a plain flag (no ``<bool>`` type column), like every other flag here."""
-
-    def get_help_option(self, ctx):
-        opt = super().get_help_option(ctx)
-        if opt is not None:
-            opt.metavar = ""
-        return opt
-
-
-def argument_placeholder(param) -> str:
-    """An argument as the usage line shows it: ``SCENARIO.toml`` (required), ``[PATH]`` (optional),
-    ``RESULT.nc...`` (one or more), as in the README (typer would write ``{SCENARIO.toml}``)."""
-    name = param.metavar or (param.name or "").upper()
-    if param.nargs != 1 and not name.endswith("..."):
-        name += "..."
-    return name if param.required else f"[{name}]"
-
-
-class Command(_PlainHelp, TyperCommand):
-    """A tetherflow command (see :class:`_PlainHelp`); its usage line names arguments as
-    :func:`argument_placeholder` does."""
-
-    def collect_usage_pieces(self, ctx):
-        pieces = [self.options_metavar] if self.options_metavar else []
-        for p in self.get_params(ctx):
-            if getattr(p, "param_type_name", "") == "argument":
-                pieces.append(argument_placeholder(p))
-        return pieces
 
 
 def _param_name(param) -> str | None:
@@ -117,8 +91,8 @@ def load_commands(names=None) -> None:
         importlib.import_module(f"{__package__}.{module}")
 
 
-class Group(_PlainHelp, TyperGroup):
-    """The tetherflow command group (see :class:`_PlainHelp`); its :meth:`main` makes every usage error one line;
+class Group(PlainHelp, TyperGroup):
+    """The tetherflow command group (see :class:`PlainHelp`); its :meth:`main` makes every usage error one line;
     a command's module is imported when the command is looked up (:data:`COMMANDS`)."""
 
     def get_command(self, ctx, cmd_name):
@@ -126,7 +100,6 @@ class Group(_PlainHelp, TyperGroup):
             asks_help = any(a in ("-h", "--help") for a in getattr(self, "_given", ()))
             if cmd_name in SIMULATING and not (ctx.resilient_parsing or asks_help):  # a first run says so at once
                 from .. import _cache
-                from ._common import show_compile_note
 
                 show_compile_note()
                 _cache.note_if_cold()
@@ -202,10 +175,6 @@ app = typer.Typer(
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-#: Process-wide CLI state: --debug shows tracebacks instead of one-line errors.
-STATE = {"debug": False}
-
-
 def _show_version(value: bool):
     if value:
         from .._version import __version__
@@ -225,6 +194,4 @@ def _main(
     Example: tetherflow table 1
     """
     STATE["debug"] = debug
-    from ._common import show_compile_note
-
     show_compile_note()  # "note: compiling ..." above the progress bar when numba compiles (a first run)

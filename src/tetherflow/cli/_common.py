@@ -1,4 +1,7 @@
-"""What every command shares: one-line errors and exit codes, progress bars, JSON output.
+"""What every command shares: one-line errors and exit codes, the command class, progress bars, JSON output.
+
+It imports nothing of the app (:mod:`._app`, which imports it): the command modules register on the app with
+:func:`command`.
 
 Exit codes: 0 success; 1 a file could not be written or read, or the run failed outside the model; 2 bad input
 (nothing was computed or written); 3 the result is invalid (the run failed numerically or left a model's range
@@ -13,15 +16,49 @@ import logging
 import sys
 
 import typer
+from typer.core import TyperCommand
 
 from .._util import json_text
 from ..validation import ParameterError
-from ._app import STATE
 
 EXIT_IO = 1
 EXIT_INPUT = 2
 EXIT_INVALID = 3
 EXIT_INTERRUPTED = 130
+
+#: Process-wide CLI state: --debug shows tracebacks instead of one-line errors (set by the app's callback).
+STATE = {"debug": False}
+
+
+class PlainHelp:
+    """The ``-h/--help`` flag shown as a plain flag (no ``<bool>`` type column), like every other flag here."""
+
+    def get_help_option(self, ctx):
+        opt = super().get_help_option(ctx)
+        if opt is not None:
+            opt.metavar = ""
+        return opt
+
+
+def argument_placeholder(param) -> str:
+    """An argument as the usage line shows it: ``SCENARIO.toml`` (required), ``[PATH]`` (optional),
+    ``RESULT.nc...`` (one or more), as in the README (typer would write ``{SCENARIO.toml}``)."""
+    name = param.metavar or (param.name or "").upper()
+    if param.nargs != 1 and not name.endswith("..."):
+        name += "..."
+    return name if param.required else f"[{name}]"
+
+
+class Command(PlainHelp, TyperCommand):
+    """A tetherflow command (see :class:`PlainHelp`); its usage line names arguments as
+    :func:`argument_placeholder` does."""
+
+    def collect_usage_pieces(self, ctx):
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for p in self.get_params(ctx):
+            if getattr(p, "param_type_name", "") == "argument":
+                pieces.append(argument_placeholder(p))
+        return pieces
 
 
 def fail(msg: str, code: int = EXIT_INPUT):
@@ -70,8 +107,6 @@ def command(app, name: str | None = None):
 
     def deco(fn):
         wrapped = errors_to_exit_codes(fn)
-        from ._app import Command
-
         app.command(name, cls=Command)(wrapped)
         return wrapped
 
