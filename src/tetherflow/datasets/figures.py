@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .._io import atomic_write
+from ..inference.compare import aic_weights
 
 __all__ = ["plot_preset_fit"]
 
@@ -27,8 +28,6 @@ DPI = 110
 
 
 def _weights(rows):
-    from .refit import aic_weights
-
     return aic_weights(rows) if rows else {}
 
 
@@ -72,14 +71,14 @@ def _means(ax, res, others, rows, left_out=None):
 def _curve(ax, res):
     from scipy.stats import beta
 
-    from ..inference.summary_plots import _conditional_band
+    from ..inference.summary_plots import conditional_band
 
     d = res.data
     for i, ((f, t, cnt, n0), t0) in enumerate(zip(d.curves, d.starts, strict=True)):
         col = f"C{i}"
         tt = np.linspace(t0, float(t[-1]) * 1.05, CURVE_POINTS)
         if t0 > 0:
-            est, lo, hi = _conditional_band(res, f, t0, tt, "auto")
+            est, lo, hi = conditional_band(res, f, t0, tt, "auto")
         else:
             pr = res.predict_survival(tt, force_n=f)
             est, lo, hi = pr.estimate, pr.lower, pr.upper
@@ -103,9 +102,9 @@ def _curve(ax, res):
 def plot_preset_fit(res, ds, path, *, others=None, left_out=None) -> Path:
     """Draw a data set with the fit chosen for its preset (and the other candidates' curves) into a PNG;
     ``left_out``: (forces N, means s) of rows the fit did not read, drawn as open circles."""
-    from ..inference.plots import _figure
+    from ..inference.plot_base import new_figure
 
-    fig = _figure(*FIGSIZE_IN)
+    fig = new_figure(*FIGSIZE_IN)
     ax = fig.add_subplot(1, 1, 1)
     rows = res.comparison or []
     if res.data.kind == "survival_curve":

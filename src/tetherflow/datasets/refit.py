@@ -364,14 +364,6 @@ def _table(rows):
     return rows
 
 
-def aic_weights(rows) -> dict:
-    """Akaike weights exp(-ΔAIC/2) / Σ exp(-ΔAIC/2) of a comparison table (Burnham & Anderson 2002, §2.9)."""
-    a = min(r["aic"] for r in rows)
-    w = {r["model"]: math.exp(-0.5 * (r["aic"] - a)) for r in rows}
-    tot = sum(w.values())
-    return {k: v / tot for k, v in w.items()}
-
-
 def _rate_at_one_force(inference, data, force_n, n_unknown, seed) -> dict:
     """The one thing data at a single force determine: the rate k(F) there, with its 95 % profile interval (Bell
     with x_b held at its base value: k = k0 e^{F x_b/k_BT}, so the interval of k0 maps onto that of k)."""

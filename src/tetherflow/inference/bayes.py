@@ -18,7 +18,7 @@ import numpy as np
 from .._io import atomic_write
 from ..validation import ParameterError
 from . import constants as C
-from .fitresult import SI_UNITS
+from .quantities import SI_UNITS
 
 __all__ = ["PRIOR", "run_bayes", "write_samples"]
 

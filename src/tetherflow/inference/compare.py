@@ -18,10 +18,18 @@ from .estimate import Problem, fit_mle
 from .models import make_model
 from .synthetic import resample
 
-__all__ = ["NESTED", "catch_verdict", "comparison_table", "lr_bootstrap"]
+__all__ = ["NESTED", "aic_weights", "catch_verdict", "comparison_table", "lr_bootstrap"]
 
 #: (null, alternative) bond kinds that are nested, with how the null sits inside the alternative.
 NESTED = {("bell", "catch_slip"): "k_c -> 0 (boundary; x_c undefined)"}
+
+
+def aic_weights(rows) -> dict:
+    """Akaike weights exp(-ΔAIC/2) / Σ exp(-ΔAIC/2) of a comparison table (Burnham & Anderson 2002, §2.9)."""
+    a = min(r["aic"] for r in rows)
+    w = {r["model"]: math.exp(-0.5 * (r["aic"] - a)) for r in rows}
+    tot = sum(w.values())
+    return {k: v / tot for k, v in w.items()}
 
 
 def _evidence(delta: float) -> str:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from .._io import atomic_write
 from . import _engine
-from .fitresult import display_quantity
+from .quantities import display_quantity  # (infer: below fitresult, which imports this module)
 
 __all__ = ["bond_table", "load_fit_bond", "write_fit_toml"]
 

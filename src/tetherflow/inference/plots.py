@@ -15,22 +15,10 @@ from scipy.stats import beta, chi2
 
 from .._io import atomic_write
 from . import constants as C
+from .plot_base import fit_title, new_figure
+from .summary_plots import plot_summary
 
 __all__ = ["plot_fit"]
-
-
-def _figure(w=6.4, h=4.4):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(w, h), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def _title(fit) -> str:
-    syn = " — SYNTHETIC data" if fit.synthetic else ""
-    return f"{fit.model.name} fit to {fit.data.kind} data (ln L = {fit.log_likelihood:.4g}){syn}"
 
 
 def _lifetime_groups(data):
@@ -68,7 +56,7 @@ def _plot_lifetimes(fit, fig, band_method):
     ax.set_xlabel("force (pN)")
     ax.set_ylabel("mean lifetime (s)")
     ax.legend(fontsize=8, title="points: Σt/d per force, exact 95 % CI", title_fontsize=7)
-    ax.set_title(_title(fit), fontsize=9)
+    ax.set_title(fit_title(fit), fontsize=9)
 
 
 def _ramp_density(bond, r, f):
@@ -100,7 +88,7 @@ def _plot_ramp(fit, fig):
         if i % cols == 0:
             ax.set_ylabel("density (1/pN)", fontsize=8)
         ax.tick_params(labelsize=7)
-    fig.suptitle(_title(fit) + (f" (first 6 of {rates.size} loading rates)" if rates.size > 6 else ""), fontsize=9)
+    fig.suptitle(fit_title(fit) + (f" (first 6 of {rates.size} loading rates)" if rates.size > 6 else ""), fontsize=9)
 
 
 def _plot_detachment(fit, fig, band_method):
@@ -129,16 +117,14 @@ def _plot_detachment(fit, fig, band_method):
     ax.set_xlabel("wall shear rate (1/s)")
     ax.set_ylabel("fraction attached")
     ax.legend(fontsize=8)
-    ax.set_title(_title(fit), fontsize=9)
+    ax.set_title(fit_title(fit), fontsize=9)
 
 
 def plot_fit(fit, path, *, band_method="auto", dpi: int = 120):
     """Draw the fit and its data into a PNG at ``path`` (atomically) and return the path."""
     if fit.data.kind in ("lifetime_means", "off_rates", "survival_curve", "ramp_means"):
-        from .summary_plots import plot_summary
-
         return plot_summary(fit, path, band_method=band_method, dpi=dpi)
-    fig = _figure(8.4 if fit.data.kind == "ramp" else 6.4, 5.2 if fit.data.kind == "ramp" else 4.4)
+    fig = new_figure(8.4 if fit.data.kind == "ramp" else 6.4, 5.2 if fit.data.kind == "ramp" else 4.4)
     if fit.data.kind == "lifetimes":
         _plot_lifetimes(fit, fig, band_method)
     elif fit.data.kind == "ramp":

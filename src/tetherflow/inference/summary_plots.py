@@ -22,8 +22,9 @@ from scipy.stats import beta, chi2
 from .._io import atomic_write
 from . import constants as C
 from . import summary_constants as SC
+from .plot_base import fit_title, new_figure
 
-__all__ = ["plot_summary"]
+__all__ = ["conditional_band", "plot_summary"]
 
 
 def _force_grid(f):
@@ -45,8 +46,6 @@ def _mean_intervals(m, n, sem):
 
 
 def _plot_means(fit, fig, band_method):
-    from .plots import _title
-
     d = fit.data
     ax = fig.add_subplot(1, 1, 1)
     f, m, _n_given, n_eff, sem_m = d.means_view()
@@ -83,12 +82,10 @@ def _plot_means(fit, fig, band_method):
     ax.set_xlabel("force (pN)")
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
-    ax.set_title(_title(fit), fontsize=9)
+    ax.set_title(fit_title(fit), fontsize=9)
 
 
 def _plot_curves(fit, fig, band_method):
-    from .plots import _title
-
     d = fit.data
     ax = fig.add_subplot(1, 1, 1)
     curves = d.curves[: SC.PLOT_MAX_CURVES]
@@ -98,7 +95,7 @@ def _plot_curves(fit, fig, band_method):
         t0 = float(starts[i])
         tt = np.linspace(t0, float(t[-1]) * 1.05, SC.PLOT_POINTS)
         if t0 > 0.0:  # left-truncated: S(t)/S(t0), the fraction of the bonds bound at t0
-            est, lo, hi = _conditional_band(fit, f, t0, tt, band_method)
+            est, lo, hi = conditional_band(fit, f, t0, tt, band_method)
         else:
             pr = fit.predict_survival(tt, force_n=f, band_method=band_method)
             est, lo, hi = pr.estimate, pr.lower, pr.upper
@@ -120,10 +117,10 @@ def _plot_curves(fit, fig, band_method):
     extra = f" (first {len(curves)} of {len(d.curves)} forces)" if len(d.curves) > len(curves) else ""
     ax.legend(fontsize=7, title=f"data (Clopper-Pearson 95 %), {fit.model.name} fit with 95 % band{extra}",
               title_fontsize=7)
-    ax.set_title(_title(fit), fontsize=9)
+    ax.set_title(fit_title(fit), fontsize=9)
 
 
-def _conditional_band(fit, f, t0, tt, band_method):
+def conditional_band(fit, f, t0, tt, band_method):
     """S(t)/S(t0) at constant force f for t in tt (>= t0), with the fit's band: the survival of a left-truncated
     curve's bonds (:mod:`.predict`'s band of the conditional survival)."""
     from .predict import band
@@ -146,7 +143,6 @@ def _conditional_band(fit, f, t0, tt, band_method):
 
 
 def _plot_ramp_means(fit, fig, band_method):
-    from .plots import _title
     from .predict import band
     from .summary_likelihood import ramp_moments
 
@@ -168,14 +164,12 @@ def _plot_ramp_means(fit, fig, band_method):
     ax.set_xlabel("loading rate (pN/s)")
     ax.set_ylabel("mean rupture force (pN)")
     ax.legend(fontsize=7)
-    ax.set_title(_title(fit), fontsize=9)
+    ax.set_title(fit_title(fit), fontsize=9)
 
 
 def plot_summary(fit, path, *, band_method="auto", dpi: int = 120):
     """Draw a fit to summary data with its data into a PNG at ``path`` (atomically) and return the path."""
-    from .plots import _figure
-
-    fig = _figure(6.4, 4.4)
+    fig = new_figure(6.4, 4.4)
     kind = fit.data.kind
     if kind in ("lifetime_means", "off_rates"):
         _plot_means(fit, fig, band_method)
