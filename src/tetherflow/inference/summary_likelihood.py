@@ -47,7 +47,14 @@ from ..bonds.kernels import bound_step, expm_bound2, expm_stochastic, log_term_i
 from ..constants import EXP_ARG_CAP
 from . import constants as C
 from . import summary_constants as SC
-from .likelihood import _ACCEPT_LOG_DECAY, _advance_bound, _finite, _log_rate_one_state, _log_rates_at, full_rates
+from .likelihood_kernels import (
+    _ACCEPT_LOG_DECAY,
+    _advance_bound,
+    _finite,
+    _log_rate_one_state,
+    _log_rates_at,
+    full_rates,
+)
 from .summary_n import adjusted_n, gamma_h, gamma_shape_mle, profile_threshold, wald_z
 
 __all__ = ["LifetimeMeansLikelihood", "RampMeansLikelihood", "SurvivalCurveLikelihood", "make_summary_likelihood",
@@ -331,7 +338,8 @@ def _one_state_ramp_moments_grad(r, log_k0, a, u_nodes, u_w, f_cap, max_iter, rt
 @jit
 def _markov_ramp_march(h, max_steps, f_max, log_tail, r, src, dst, log_k0, a, b, n_states, p0):
     """ln S and uᵀq (q = p/S) at the force nodes F_j = j h of a ramp F = r t, marched from F = 0: dp/dF = Q(F)p/r
-    stepped exactly over each step (the exponential of the step-integrated generator, likelihood._advance_bound).
+    stepped exactly over each step (the exponential of the step-integrated generator,
+    likelihood_kernels._advance_bound).
     The march stops at the first even step (Simpson) where ln S < log_tail or F >= f_max, or after max_steps
     steps -> (number of nodes used, done, ln S, uᵀq); done is False when max_steps ran out first. A step over
     which S underflows ends the march (S = 0 beyond)."""
