@@ -35,7 +35,6 @@ from tetherflow.inference import (
 from tetherflow.inference import summary_constants as SC
 from tetherflow.inference.estimate import Problem
 from tetherflow.inference.likelihood import make_likelihood
-from tetherflow.inference.summary import resample_summary
 from tetherflow.inference.summary_n import (
     adjusted_n,
     gamma_h,
@@ -45,6 +44,7 @@ from tetherflow.inference.summary_n import (
     profile_threshold,
     wald_z,
 )
+from tetherflow.inference.synthetic import resample_summary
 from tetherflow.validation import ParameterError
 
 KBT = 4.11e-21

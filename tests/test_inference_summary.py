@@ -37,8 +37,8 @@ from tetherflow.inference import (
     write_csv,
 )
 from tetherflow.inference.likelihood import LifetimeLikelihood, make_likelihood
-from tetherflow.inference.summary import resample_summary
 from tetherflow.inference.summary_likelihood import phase_type_moments, ramp_moments
+from tetherflow.inference.synthetic import resample_summary
 from tetherflow.validation import ParameterError
 
 KBT = 4.11e-21

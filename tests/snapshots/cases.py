@@ -197,7 +197,8 @@ def make_inputs():
     from tetherflow.bonds import BellBond
     from tetherflow.inference import synthetic
     from tetherflow.inference.data import write_csv
-    from tetherflow.inference.summary import sample_lifetime_means, write_summary_csv
+    from tetherflow.inference.summary import write_summary_csv
+    from tetherflow.inference.synthetic import sample_lifetime_means
 
     INPUTS.mkdir(exist_ok=True)
     bond = BellBond(k0_1_s=0.5, x_b_m=0.4e-9)

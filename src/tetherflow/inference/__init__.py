@@ -29,13 +29,13 @@ _LAZY = {
     "DATA_KINDS": "data", "DetachmentData": "data", "LifetimeData": "data", "RampData": "data",
     "read_data": "data", "write_csv": "data",
     "LifetimeMeansData": "summary", "OffRateData": "summary", "RampMeansData": "summary",
-    "SurvivalCurveData": "summary", "sample_lifetime_means": "summary", "sample_off_rates": "summary",
-    "sample_ramp_means": "summary", "sample_survival_curve": "summary",
+    "SurvivalCurveData": "summary", "sample_lifetime_means": "synthetic", "sample_off_rates": "synthetic",
+    "sample_ramp_means": "synthetic", "sample_survival_curve": "synthetic",
     "load_fit_bond": "fitfile", "write_fit_toml": "fitfile",
     "FitResult": "fitresult",
     "MODEL_NAMES": "models", "make_model": "models",
     "Prediction": "predict",
-    "load_fit": "runband", "survival_band": "runband",
+    "load_fit": "runband", "survival_band": "runband", "with_band": "runband",
     "sample_detachment": "synthetic", "sample_lifetimes": "synthetic", "sample_ramp": "synthetic",
 }
 
@@ -56,4 +56,4 @@ __all__ = ["DATA_KINDS", "MODEL_NAMES", "DetachmentData", "FitResult", "Lifetime
            "OffRateData", "Prediction", "RampData", "RampMeansData", "SurvivalCurveData", "fit", "load_fit",
            "load_fit_bond", "make_model", "prepare", "read_data", "sample_detachment", "sample_lifetime_means",
            "sample_lifetimes", "sample_off_rates", "sample_ramp", "sample_ramp_means", "sample_survival_curve",
-           "survival_band", "write_csv", "write_fit_toml"]
+           "survival_band", "with_band", "write_csv", "write_fit_toml"]

@@ -21,16 +21,14 @@ Comments (``#``) and the ``synthetic`` label work as in :mod:`.data`. Every prob
 :class:`~tetherflow.validation.ParameterError` naming the file, the line and the column, raised before anything is
 computed; arrays given to ``from_arrays`` (SI) go through the same checks, named by array and index.
 
-Also here: synthetic summary data drawn with the package's own samplers (``Bond.sample_rupture_times``), the
-parametric-bootstrap replicate of a summary data set (same design), and the event data with the same statistics
-that the data-driven start values of :mod:`.estimate` read.
+The lines are read by the one reader of :mod:`.table` (as the event kinds'). Also here: the event data with the
+same statistics that the data-driven start values of :mod:`.estimate` read. Synthetic summary data and the
+parametric-bootstrap replicate of a summary data set are in :mod:`.synthetic`.
 """
 
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
 import math
 import re
 from dataclasses import dataclass, field
@@ -38,15 +36,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write, read_input
+from .._io import atomic_write
 from ..validation import ParameterError
 from . import constants as C
 from . import summary_constants as SC
-from .data import _HEADER, MAX_ROWS, LifetimeData, RampData, _Base, _separator, _unit_factor
+from .events import LifetimeData, RampData
+from .table import DataSet, decode_file, read_table
 
 __all__ = ["COLUMNS", "SUMMARY_KINDS", "LifetimeMeansData", "OffRateData", "RampMeansData", "SurvivalCurveData",
-           "parse_summary", "read_summary", "resample_summary", "sample_lifetime_means", "sample_off_rates",
-           "sample_ramp_means", "sample_survival_curve", "write_summary_csv"]
+           "parse_summary", "read_summary", "write_summary_csv"]
 
 SUMMARY_KINDS = SC.SUMMARY_KINDS
 
@@ -91,7 +89,7 @@ def _pn(f):
 
 
 @dataclass(frozen=True)
-class LifetimeMeansData(_Base):
+class LifetimeMeansData(DataSet):
     """Mean lifetimes at constant forces (physics.md §10): force (N), mean lifetime (s), and per row the number of
     lifetimes n and/or the standard error of the mean (s) and/or the sd of the lifetimes (s); NaN = not given."""
 
@@ -169,7 +167,7 @@ class LifetimeMeansData(_Base):
 
 
 @dataclass(frozen=True)
-class OffRateData(_Base):
+class OffRateData(DataSet):
     """Off-rates at constant forces (physics.md §10): force (N), off-rate (1/s), n and/or sem (1/s); NaN = not
     given. Each off-rate enters the likelihood as the mean lifetime 1/k̂ of n lifetimes (n ≈ (k̂/sem)²)."""
 
@@ -241,7 +239,7 @@ class OffRateData(_Base):
 
 
 @dataclass(frozen=True)
-class SurvivalCurveData(_Base):
+class SurvivalCurveData(DataSet):
     """Survival curves at constant forces (physics.md §10): per row a force (N), a time (s), the number of bonds
     still bound (``remaining``; fraction x n0 when read from fractions, not rounded) and the number at t = 0 (n0,
     NaN when the curve has a row at time 0 instead). ``curves`` holds, per force, (force, times after the
@@ -325,7 +323,7 @@ class SurvivalCurveData(_Base):
 
 
 @dataclass(frozen=True)
-class RampMeansData(_Base):
+class RampMeansData(DataSet):
     """Mean rupture forces under constant loading rates (physics.md §10): loading rate (N/s), mean rupture force
     (N), n, and the sd of the rupture forces (N) and/or the standard error of the mean (N); NaN = not given."""
 
@@ -675,12 +673,7 @@ def read_summary(path, kind: str, *, n_unknown: str | None = None):
     if kind not in COLUMNS:
         raise ParameterError(f"--data {kind!r} is not one of: {', '.join(SUMMARY_KINDS)}")
     check_n_unknown(n_unknown, kind)
-    p = Path(path)
-    raw = read_input(p, f"data = {str(p)!r}", "a data file")
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise ParameterError(f"{p.name}: not UTF-8 text (byte {e.start}): data files are UTF-8 CSV") from None
+    p, raw, text = decode_file(path)
     return parse_summary(text, kind, source=str(p), sha256=hashlib.sha256(raw).hexdigest(), name=p.name,
                          n_unknown=n_unknown)
 
@@ -696,85 +689,36 @@ def parse_summary(text: str, kind: str, *, source: str = "<string>", sha256: str
         raise ParameterError(f"--data {kind!r} is not one of: {', '.join(SUMMARY_KINDS)}")
     check_n_unknown(n_unknown, kind)
     name = name or source
-    spec = COLUMNS[kind]
-    notes, synthetic = [], False
-    header = None
-    order: list[str] = []
-    factors: dict[str, float] = {}
-    values: dict[str, list] = {}
-    texts: dict[str, list] = {}
-    lines: list[int] = []
-    for ln, line in enumerate(text.splitlines(), start=1):
-        s = line.strip()
-        if not s:
-            continue
-        if s.startswith("#"):
-            note = s.lstrip("#").strip()
-            notes.append(note)
-            if re.search(r"\bsynthetic\b", note, re.IGNORECASE):
-                synthetic = True
-            continue
-        if header is None:
-            sep = _separator(line)  # (comma, tab or semicolon: the header decides, as for the event kinds)
+    texts: dict[str, list] = {c: [] for c in COLUMNS[kind]}
+
+    def unit(col, given, where):  # (a fraction: no unit, [1] or [%]; the other columns as every kind's)
+        if col != "fraction":
+            return None
+        u = (given or "").strip()
+        if u not in ("", "1", "%"):
+            raise ParameterError(f"{where}, column 'fraction' takes no unit, [1] or [%] (got [{given}])")
+        return 0.01 if u == "%" else 1.0
+
+    def value(ln, col, v, sep, factor):
+        where = f"{name}: line {ln}, column {col!r}"
+        texts[col].append(repr(v))
+        if v == "":
+            if COLUMNS[kind][col][1]:
+                raise ParameterError(f"{where}: the value is empty: every row needs a value in this column")
+            return math.nan
         try:
-            fields = next(csv.reader(io.StringIO(line), delimiter=sep))
-        except (csv.Error, StopIteration):
-            raise ParameterError(f"{name}: line {ln} is not a CSV row") from None
-        if header is None:
-            header = ln
-            where = f"{name}: line {ln} (header)"
-            for f in fields:
-                m = _HEADER.match(f)
-                if not m:
-                    raise ParameterError(f"{where}: column {f.strip()!r} is not of the form 'name [unit]' (e.g. "
-                                         f"'{_header_example(kind)}')")
-                col, unit = m.group(1), m.group(2)
-                if col not in spec:
-                    raise ParameterError(f"{where}: column {col!r} is not a column of {kind} data: allowed are "
-                                         f"{', '.join(spec)}")
-                if col in order:
-                    raise ParameterError(f"{where}: column {col!r} appears twice")
-                si, _, example = spec[col]
-                u = (unit or "").strip()
-                if col == "fraction":
-                    if u not in ("", "1", "%"):
-                        raise ParameterError(f"{where}, column 'fraction' takes no unit, [1] or [%] (got [{unit}])")
-                    factors[col] = 0.01 if u == "%" else 1.0
-                elif si is None:
-                    if u not in ("", "1"):
-                        raise ParameterError(f"{where}, column {col!r} is a count and takes no unit: write '{col}' "
-                                             f"(got [{unit}])")
-                    factors[col] = 1.0
-                else:
-                    factors[col] = _unit_factor(unit or "", si, where, col, example)
-                order.append(col)
-                values[col], texts[col] = [], []
-            _check_header(kind, order, where, n_unknown)
-            continue
-        if len(fields) != len(order):
-            raise ParameterError(f"{name}: line {ln} has {len(fields)} fields: the header has {len(order)}")
-        if len(lines) >= MAX_ROWS:
-            raise ParameterError(f"{name}: more than {MAX_ROWS} rows")
-        lines.append(ln)
-        for col, v in zip(order, fields, strict=True):
-            v = v.strip()
-            where = f"{name}: line {ln}, column {col!r}"
-            texts[col].append(repr(v))
-            if v == "":
-                if spec[col][1]:
-                    raise ParameterError(f"{where}: the value is empty: every row needs a value in this column")
-                values[col].append(math.nan)
-                continue
-            try:
-                x = float(v)
-            except ValueError:
-                raise ParameterError(f"{where}: {v[:40]!r} is not a number") from None
-            if not math.isfinite(x):
-                raise ParameterError(f"{where}: {v[:40]!r} is not finite")
-            values[col].append(x * factors[col])
-    if header is None:
-        raise ParameterError(f"{name}: no header line: the first non-comment line must name the columns (e.g. "
-                             f"'{_header_example(kind)}')")
+            x = float(v)
+        except ValueError:
+            raise ParameterError(f"{where}: {v[:40]!r} is not a number") from None
+        if not math.isfinite(x):
+            raise ParameterError(f"{where}: {v[:40]!r} is not finite")
+        return x * factor
+
+    example = _header_example(kind)
+    table = read_table(text, name, kind, COLUMNS[kind], value=value, unit=unit, example=example,
+                       no_header=f"(e.g. '{example}')", separator_hints=False,
+                       check_header=lambda order, where: _check_header(kind, order, where, n_unknown))
+    order, values, lines, notes, synthetic = table.order, table.values, table.row_lines, table.notes, table.synthetic
     if not lines:
         raise ParameterError(f"{name}: no observations: the file has a header but no data rows")
     cols = {c: np.asarray(values[c], dtype=np.float64) for c in order}
@@ -864,226 +808,3 @@ def write_summary_csv(data, path, comments=()) -> Path:
             fh.write(text)
 
     return atomic_write(path, writer)
-
-
-# ---------------------------------------------------------------------------------------------------------------
-# synthetic summary data (the package's own sampler) and the parametric bootstrap
-# ---------------------------------------------------------------------------------------------------------------
-
-
-def _lifetimes_at(bond, f, n, rng):
-    """n lifetimes at constant force f, uncensored (a bond still bound after 50 mean lifetimes counts as breaking
-    there: probability e^-50 for an exponential)."""
-    from .synthetic import _horizon
-
-    h = _horizon(bond, f)
-    t = bond.sample_rupture_times(np.array([0.0, h]), np.array([f, f]), int(n), seed=rng)
-    return np.where(np.isfinite(t), t, h)
-
-
-def _spreads(report):
-    parts = set(str(report).replace("+", ",").replace(" ", "").split(","))
-    bad = parts - {"n", "sem", "sd"}
-    if bad or not parts & {"n", "sem"}:
-        raise ParameterError(f"report = {report!r}: must name n and/or sem (and optionally sd), e.g. 'n', 'sem', "
-                             "'n,sem'")
-    return parts
-
-
-def _note(bond, seed):
-    return (f"synthetic: {bond.kind} bond {bond.name}, seed {seed}",)
-
-
-def sample_lifetime_means(bond, forces_n, n, *, report="n", seed=0, source="synthetic") -> LifetimeMeansData:
-    """Mean lifetimes of ``n`` lifetimes at each constant force (N), drawn with ``bond.sample_rupture_times``;
-    ``report`` names what the rows give: ``"n"``, ``"sem"``, ``"n,sem"``, ``"n,sd"`` (sd with ddof 1), or
-    ``"none"`` (the means only, read with ``n_unknown="common"``). Synthetic."""
-    parts = {"none"} if report == "none" else _spreads(report)
-    rng = np.random.default_rng(seed)
-    rows = []
-    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
-        t = _lifetimes_at(bond, f, n, rng)
-        sd = float(t.std(ddof=1)) if t.size > 1 else math.nan
-        rows.append((f, t.mean(), t.size, sd / math.sqrt(t.size), sd))
-    r = np.array(rows)
-    if "none" in parts:
-        return LifetimeMeansData.from_arrays(r[:, 0], r[:, 1], n_unknown="common", synthetic=True, source=source,
-                                             notes=_note(bond, seed))
-    return LifetimeMeansData.from_arrays(r[:, 0], r[:, 1], r[:, 2] if "n" in parts else None,
-                                         r[:, 3] if "sem" in parts else None, r[:, 4] if "sd" in parts else None,
-                                         synthetic=True, source=source, notes=_note(bond, seed))
-
-
-def sample_off_rates(bond, forces_n, n, *, report="n", seed=0, source="synthetic") -> OffRateData:
-    """Off-rates k̂ = 1/mean of ``n`` lifetimes at each force, with sem = sem of the mean / mean² (delta method);
-    ``report`` as in :func:`sample_lifetime_means` (no sd; ``"none"``: the off-rates only). Synthetic."""
-    parts = {"none"} if report == "none" else _spreads(report) - {"sd"}
-    rng = np.random.default_rng(seed)
-    rows = []
-    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
-        t = _lifetimes_at(bond, f, n, rng)
-        m = t.mean()
-        sem_m = float(t.std(ddof=1)) / math.sqrt(t.size) if t.size > 1 else math.nan
-        rows.append((f, 1.0 / m, t.size, sem_m / (m * m)))
-    r = np.array(rows)
-    if "none" in parts:
-        return OffRateData.from_arrays(r[:, 0], r[:, 1], n_unknown="common", synthetic=True, source=source,
-                                       notes=_note(bond, seed))
-    return OffRateData.from_arrays(r[:, 0], r[:, 1], r[:, 2] if "n" in parts else None,
-                                   r[:, 3] if "sem" in parts else None, synthetic=True, source=source,
-                                   notes=_note(bond, seed))
-
-
-def sample_survival_curve(bond, forces_n, n0, times_s, *, fraction=False, seed=0,
-                          source="synthetic") -> SurvivalCurveData:
-    """Survival curves: ``n0`` bonds at each constant force (N), the number still bound at each of ``times_s``
-    (s, > 0), drawn with ``bond.sample_rupture_times``; ``fraction`` writes fractions with n0. Synthetic."""
-    rng = np.random.default_rng(seed)
-    times = np.sort(np.atleast_1d(np.asarray(times_s, dtype=float)))
-    fs, ts, rem = [], [], []
-    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
-        t = bond.sample_rupture_times(np.array([0.0, times[-1]]), np.array([f, f]), int(n0), seed=rng)
-        for tj in times:
-            fs.append(f)
-            ts.append(tj)
-            rem.append(float(np.sum(~(t <= tj))))
-    fs, ts, rem = np.array(fs), np.array(ts), np.array(rem)
-    n0s = np.full(fs.size, float(n0))
-    meta = {"synthetic": True, "source": source, "notes": _note(bond, seed)}
-    if fraction:
-        return SurvivalCurveData.from_arrays(fs, ts, fraction=rem / n0, n0=n0s, **meta)
-    return SurvivalCurveData.from_arrays(fs, ts, remaining=rem, n0=n0s, **meta)
-
-
-def sample_ramp_means(bond, loading_rates_n_s, n, *, report="sd", seed=0, source="synthetic") -> RampMeansData:
-    """Mean (and sd, ddof 1, or sem) of ``n`` rupture forces at each loading rate (N/s), drawn with
-    ``bond.sample_rupture_times`` on the ramp F = r t (as :func:`.synthetic.sample_ramp`). Synthetic."""
-    from .synthetic import _ramp_forces
-
-    if report not in ("sd", "sem", "sd,sem"):
-        raise ParameterError(f"report = {report!r}: must be 'sd', 'sem' or 'sd,sem'")
-    rng = np.random.default_rng(seed)
-    rows = []
-    for r in np.atleast_1d(np.asarray(loading_rates_n_s, dtype=float)):
-        f = _ramp_forces(bond, r, n, rng)
-        f = f[np.isfinite(f) & (f > 0)]
-        sd = float(f.std(ddof=1))
-        rows.append((r, f.mean(), f.size, sd, sd / math.sqrt(f.size)))
-    a = np.array(rows)
-    return RampMeansData.from_arrays(a[:, 0], a[:, 1], a[:, 2], a[:, 3] if "sd" in report else None,
-                                     a[:, 4] if "sem" in report else None, synthetic=True, source=source,
-                                     notes=_note(bond, seed))
-
-
-def _alive_after(bond, f, t_start, t_end, n, rng):
-    """n lifetimes at constant force f of bonds still bound at t_start (drawn from t = 0 and kept when they
-    outlive t_start: exact for any bond); inf beyond t_end."""
-    out = []
-    need = int(n)
-    batch = max(64, 2 * need)
-    for _ in range(SC.TRUNCATED_MAX_BATCHES):
-        t = bond.sample_rupture_times(np.array([0.0, t_end]), np.array([f, f]), batch, seed=rng)
-        keep = t[~(t <= t_start)]
-        out.append(keep[:need])
-        need -= min(need, keep.size)
-        if need == 0:
-            return np.concatenate(out)
-        frac = max(keep.size / batch, 1.0 / batch)
-        batch = int(min(max(64, 2 * need / frac), SC.TRUNCATED_MAX_BATCH))
-    raise ParameterError(f"bootstrap of a left-truncated survival curve at {_pn(f)}: too few of the bonds drawn "
-                         f"survive to its first time {t_start:g} s under the fitted bond")
-
-
-def _resample_n_unknown(data, bond, rng, lik, terms):
-    """A replicate of means (or off-rates) whose n is unknown, under ``bond`` with the common n estimated for it:
-    single-exponential bonds m̄ ~ Gamma(n̂, μ/n̂) exactly (n̂ real); multi-state ones the mean of round(n̂)
-    lifetimes (at least 2) drawn with the bond's sampler."""
-    if lik is None or terms is None:
-        raise ParameterError("resample: data with n_unknown need the likelihood and the bond's transition list "
-                             "(the common n is estimated for the bond)")
-    n_hat = float(lik.common_n(terms))
-    meta = {"synthetic": True, "source": "bootstrap", "n_unknown": data.n_unknown}
-    f = data.force_n
-    if terms.n_states == 1:
-        mu = lik.predict_mean(terms, f)
-        m = rng.gamma(n_hat, mu / n_hat)
-    else:
-        k = max(2, int(round(min(n_hat, SC.PROXY_MAX_EVENTS_PER_ROW))))
-        m = np.array([_lifetimes_at(bond, fi, k, rng).mean() for fi in f])
-    if data.kind == "lifetime_means":
-        new = LifetimeMeansData.from_arrays(f, m, **meta)
-    else:
-        new = OffRateData.from_arrays(f, 1.0 / m, **meta)
-    from .summary_likelihood import make_summary_likelihood
-
-    return new, make_summary_likelihood(new)
-
-
-def resample_summary(data, bond, rng, *, lik=None, terms=None):
-    """A parametric-bootstrap replicate of a summary data set under ``bond``, same design (forces, n per row
-    (round((mean/sem)²) where only sem was given), the same spreads reported; times and N0 of every curve, a
-    left-truncated curve drawn from bonds still bound at its start; loading rates and n) -> (data, likelihood).
-    Means whose n is unknown are drawn with the common n estimated for ``bond`` (``lik``, ``terms``: the
-    likelihood of ``data`` and the bond's transition list)."""
-    from .summary_likelihood import make_summary_likelihood
-    from .synthetic import _ramp_forces
-
-    meta = {"synthetic": True, "source": "bootstrap"}
-    if data.kind in ("lifetime_means", "off_rates") and data.n_unknown:
-        return _resample_n_unknown(data, bond, rng, lik, terms)
-    if data.kind in ("lifetime_means", "off_rates"):
-        n_rep = np.maximum(2, np.round(data.n_eff)).astype(np.int64)
-        rows = []
-        for f, n in zip(data.force_n, n_rep, strict=True):
-            t = _lifetimes_at(bond, f, n, rng)
-            m = t.mean()
-            sd = float(t.std(ddof=1))
-            rows.append((m, sd))
-        m = np.array([r[0] for r in rows])
-        sd = np.array([r[1] for r in rows])
-        given_n = np.isfinite(data.n_events)
-        n_col = np.where(given_n, n_rep, np.nan) if given_n.any() else None
-        if data.kind == "lifetime_means":
-            sem = np.where(np.isfinite(data.sem_s), sd / np.sqrt(n_rep), np.nan)
-            sd_col = np.where(np.isfinite(data.sd_s), sd, np.nan) if np.isfinite(data.sd_s).any() else None
-            new = LifetimeMeansData.from_arrays(data.force_n, m, n_col, sem if np.isfinite(sem).any() else None,
-                                                sd_col, **meta)
-        else:
-            sem = np.where(np.isfinite(data.sem_1_s), sd / np.sqrt(n_rep) / (m * m), np.nan)
-            new = OffRateData.from_arrays(data.force_n, 1.0 / m, n_col, sem if np.isfinite(sem).any() else None,
-                                          **meta)
-    elif data.kind == "survival_curve":
-        fs, ts, rem, n0s = [], [], [], []
-        last = []
-        for (f, t, _cnt, n0), t0 in zip(data.curves, data.starts, strict=True):
-            n_b = max(1, int(round(n0)))
-            if t0 > 0.0:  # left-truncated: n_b bonds still bound at t0, a row there and no n0
-                life = _alive_after(bond, f, t0, t[-1], n_b, rng)
-                fs.append(f)
-                ts.append(t0)
-                rem.append(float(n_b))
-                n0s.append(math.nan)
-            else:
-                life = bond.sample_rupture_times(np.array([0.0, t[-1]]), np.array([f, f]), n_b, seed=rng)
-            for tj in t:
-                fs.append(f)
-                ts.append(tj)
-                rem.append(float(np.sum(~(life <= tj))))
-                n0s.append(float(n_b) if t0 == 0.0 else math.nan)
-            last.append((len(rem) - 1, n_b))
-        rem = np.array(rem)
-        n0s = np.array(n0s)
-        if not any(rem[i] < nb for i, nb in last):  # every bond survived: one rupture at the end of the first
-            rem[last[0][0]] -= 1.0  # curve, so that the replicate is valid
-        new = SurvivalCurveData.from_arrays(np.array(fs), np.array(ts), remaining=rem, n0=n0s, **meta)
-    else:
-        means, sds, ns = [], [], []
-        for r, n in zip(data.loading_rate_n_s, data.n_events, strict=True):
-            f = _ramp_forces(bond, r, int(n), rng)
-            f = np.where(np.isfinite(f) & (f > 0), f, C.MAX_BOND_FORCE_N)
-            means.append(f.mean())
-            sds.append(float(f.std(ddof=1)) if f.size > 1 else float(f.mean()) * 0.1)
-            ns.append(f.size)
-        means, sds, ns = np.array(means), np.array(sds), np.array(ns, dtype=float)
-        new = RampMeansData.from_arrays(data.loading_rate_n_s, means, ns, sds, None, **meta)
-    return new, make_summary_likelihood(new)

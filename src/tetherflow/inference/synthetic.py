@@ -6,6 +6,9 @@ parametric bootstrap). Everything made here is labelled synthetic.
 - Detachment: the same sampler along the engine's tension history of each shear rate (physics.md §5, §10);
   a cell counts as attached if its bond is intact when the survival is read (the row's time or the wall).
 
+- Summary data (lifetime means, off-rates, survival curves, mean rupture forces): the same samplers, summarised as
+  a paper prints them; and their parametric bootstrap (:func:`resample_summary`).
+
 The sampler is exact for piecewise-linear F (Gillespie 1977 with time-dependent rates, bonds.py).
 """
 
@@ -15,11 +18,15 @@ import math
 
 import numpy as np
 
+from ..validation import ParameterError
 from . import _engine
 from . import constants as C
-from .data import DetachmentData, LifetimeData, RampData
+from . import summary_constants as SC
+from .events import DetachmentData, LifetimeData, RampData
+from .summary import LifetimeMeansData, OffRateData, RampMeansData, SurvivalCurveData, _pn
 
-__all__ = ["resample", "sample_detachment", "sample_lifetimes", "sample_ramp"]
+__all__ = ["resample", "resample_summary", "sample_detachment", "sample_lifetime_means", "sample_lifetimes",
+           "sample_off_rates", "sample_ramp", "sample_ramp_means", "sample_survival_curve"]
 
 _HORIZON_MEAN_LIFETIMES = C.HORIZON_MEAN_LIFETIMES
 
@@ -107,6 +114,223 @@ def sample_detachment(bond, scenario, shear_rates_1_s, total, *, time_s=None, se
                                       notes=(f"synthetic: {bond.kind} bond {bond.name}, seed {seed}",))
 
 
+# ---------------------------------------------------------------------------------------------------------------
+# synthetic summary data (the package's own sampler) and the parametric bootstrap
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def _lifetimes_at(bond, f, n, rng):
+    """n lifetimes at constant force f, uncensored (a bond still bound after 50 mean lifetimes counts as breaking
+    there: probability e^-50 for an exponential)."""
+    h = _horizon(bond, f)
+    t = bond.sample_rupture_times(np.array([0.0, h]), np.array([f, f]), int(n), seed=rng)
+    return np.where(np.isfinite(t), t, h)
+
+
+def _spreads(report):
+    parts = set(str(report).replace("+", ",").replace(" ", "").split(","))
+    bad = parts - {"n", "sem", "sd"}
+    if bad or not parts & {"n", "sem"}:
+        raise ParameterError(f"report = {report!r}: must name n and/or sem (and optionally sd), e.g. 'n', 'sem', "
+                             "'n,sem'")
+    return parts
+
+
+def _note(bond, seed):
+    return (f"synthetic: {bond.kind} bond {bond.name}, seed {seed}",)
+
+
+def sample_lifetime_means(bond, forces_n, n, *, report="n", seed=0, source="synthetic") -> LifetimeMeansData:
+    """Mean lifetimes of ``n`` lifetimes at each constant force (N), drawn with ``bond.sample_rupture_times``;
+    ``report`` names what the rows give: ``"n"``, ``"sem"``, ``"n,sem"``, ``"n,sd"`` (sd with ddof 1), or
+    ``"none"`` (the means only, read with ``n_unknown="common"``). Synthetic."""
+    parts = {"none"} if report == "none" else _spreads(report)
+    rng = np.random.default_rng(seed)
+    rows = []
+    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
+        t = _lifetimes_at(bond, f, n, rng)
+        sd = float(t.std(ddof=1)) if t.size > 1 else math.nan
+        rows.append((f, t.mean(), t.size, sd / math.sqrt(t.size), sd))
+    r = np.array(rows)
+    if "none" in parts:
+        return LifetimeMeansData.from_arrays(r[:, 0], r[:, 1], n_unknown="common", synthetic=True, source=source,
+                                             notes=_note(bond, seed))
+    return LifetimeMeansData.from_arrays(r[:, 0], r[:, 1], r[:, 2] if "n" in parts else None,
+                                         r[:, 3] if "sem" in parts else None, r[:, 4] if "sd" in parts else None,
+                                         synthetic=True, source=source, notes=_note(bond, seed))
+
+
+def sample_off_rates(bond, forces_n, n, *, report="n", seed=0, source="synthetic") -> OffRateData:
+    """Off-rates k̂ = 1/mean of ``n`` lifetimes at each force, with sem = sem of the mean / mean² (delta method);
+    ``report`` as in :func:`sample_lifetime_means` (no sd; ``"none"``: the off-rates only). Synthetic."""
+    parts = {"none"} if report == "none" else _spreads(report) - {"sd"}
+    rng = np.random.default_rng(seed)
+    rows = []
+    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
+        t = _lifetimes_at(bond, f, n, rng)
+        m = t.mean()
+        sem_m = float(t.std(ddof=1)) / math.sqrt(t.size) if t.size > 1 else math.nan
+        rows.append((f, 1.0 / m, t.size, sem_m / (m * m)))
+    r = np.array(rows)
+    if "none" in parts:
+        return OffRateData.from_arrays(r[:, 0], r[:, 1], n_unknown="common", synthetic=True, source=source,
+                                       notes=_note(bond, seed))
+    return OffRateData.from_arrays(r[:, 0], r[:, 1], r[:, 2] if "n" in parts else None,
+                                   r[:, 3] if "sem" in parts else None, synthetic=True, source=source,
+                                   notes=_note(bond, seed))
+
+
+def sample_survival_curve(bond, forces_n, n0, times_s, *, fraction=False, seed=0,
+                          source="synthetic") -> SurvivalCurveData:
+    """Survival curves: ``n0`` bonds at each constant force (N), the number still bound at each of ``times_s``
+    (s, > 0), drawn with ``bond.sample_rupture_times``; ``fraction`` writes fractions with n0. Synthetic."""
+    rng = np.random.default_rng(seed)
+    times = np.sort(np.atleast_1d(np.asarray(times_s, dtype=float)))
+    fs, ts, rem = [], [], []
+    for f in np.atleast_1d(np.asarray(forces_n, dtype=float)):
+        t = bond.sample_rupture_times(np.array([0.0, times[-1]]), np.array([f, f]), int(n0), seed=rng)
+        for tj in times:
+            fs.append(f)
+            ts.append(tj)
+            rem.append(float(np.sum(~(t <= tj))))
+    fs, ts, rem = np.array(fs), np.array(ts), np.array(rem)
+    n0s = np.full(fs.size, float(n0))
+    meta = {"synthetic": True, "source": source, "notes": _note(bond, seed)}
+    if fraction:
+        return SurvivalCurveData.from_arrays(fs, ts, fraction=rem / n0, n0=n0s, **meta)
+    return SurvivalCurveData.from_arrays(fs, ts, remaining=rem, n0=n0s, **meta)
+
+
+def sample_ramp_means(bond, loading_rates_n_s, n, *, report="sd", seed=0, source="synthetic") -> RampMeansData:
+    """Mean (and sd, ddof 1, or sem) of ``n`` rupture forces at each loading rate (N/s), drawn with
+    ``bond.sample_rupture_times`` on the ramp F = r t (as :func:`.synthetic.sample_ramp`). Synthetic."""
+    if report not in ("sd", "sem", "sd,sem"):
+        raise ParameterError(f"report = {report!r}: must be 'sd', 'sem' or 'sd,sem'")
+    rng = np.random.default_rng(seed)
+    rows = []
+    for r in np.atleast_1d(np.asarray(loading_rates_n_s, dtype=float)):
+        f = _ramp_forces(bond, r, n, rng)
+        f = f[np.isfinite(f) & (f > 0)]
+        sd = float(f.std(ddof=1))
+        rows.append((r, f.mean(), f.size, sd, sd / math.sqrt(f.size)))
+    a = np.array(rows)
+    return RampMeansData.from_arrays(a[:, 0], a[:, 1], a[:, 2], a[:, 3] if "sd" in report else None,
+                                     a[:, 4] if "sem" in report else None, synthetic=True, source=source,
+                                     notes=_note(bond, seed))
+
+
+def _alive_after(bond, f, t_start, t_end, n, rng):
+    """n lifetimes at constant force f of bonds still bound at t_start (drawn from t = 0 and kept when they
+    outlive t_start: exact for any bond); inf beyond t_end."""
+    out = []
+    need = int(n)
+    batch = max(64, 2 * need)
+    for _ in range(SC.TRUNCATED_MAX_BATCHES):
+        t = bond.sample_rupture_times(np.array([0.0, t_end]), np.array([f, f]), batch, seed=rng)
+        keep = t[~(t <= t_start)]
+        out.append(keep[:need])
+        need -= min(need, keep.size)
+        if need == 0:
+            return np.concatenate(out)
+        frac = max(keep.size / batch, 1.0 / batch)
+        batch = int(min(max(64, 2 * need / frac), SC.TRUNCATED_MAX_BATCH))
+    raise ParameterError(f"bootstrap of a left-truncated survival curve at {_pn(f)}: too few of the bonds drawn "
+                         f"survive to its first time {t_start:g} s under the fitted bond")
+
+
+def _resample_n_unknown(data, bond, rng, lik, terms):
+    """A replicate of means (or off-rates) whose n is unknown, under ``bond`` with the common n estimated for it:
+    single-exponential bonds m̄ ~ Gamma(n̂, μ/n̂) exactly (n̂ real); multi-state ones the mean of round(n̂)
+    lifetimes (at least 2) drawn with the bond's sampler."""
+    if lik is None or terms is None:
+        raise ParameterError("resample: data with n_unknown need the likelihood and the bond's transition list "
+                             "(the common n is estimated for the bond)")
+    n_hat = float(lik.common_n(terms))
+    meta = {"synthetic": True, "source": "bootstrap", "n_unknown": data.n_unknown}
+    f = data.force_n
+    if terms.n_states == 1:
+        mu = lik.predict_mean(terms, f)
+        m = rng.gamma(n_hat, mu / n_hat)
+    else:
+        k = max(2, int(round(min(n_hat, SC.PROXY_MAX_EVENTS_PER_ROW))))
+        m = np.array([_lifetimes_at(bond, fi, k, rng).mean() for fi in f])
+    if data.kind == "lifetime_means":
+        new = LifetimeMeansData.from_arrays(f, m, **meta)
+    else:
+        new = OffRateData.from_arrays(f, 1.0 / m, **meta)
+    from .summary_likelihood import make_summary_likelihood
+
+    return new, make_summary_likelihood(new)
+
+
+def resample_summary(data, bond, rng, *, lik=None, terms=None):
+    """A parametric-bootstrap replicate of a summary data set under ``bond``, same design (forces, n per row
+    (round((mean/sem)²) where only sem was given), the same spreads reported; times and N0 of every curve, a
+    left-truncated curve drawn from bonds still bound at its start; loading rates and n) -> (data, likelihood).
+    Means whose n is unknown are drawn with the common n estimated for ``bond`` (``lik``, ``terms``: the
+    likelihood of ``data`` and the bond's transition list)."""
+    from .summary_likelihood import make_summary_likelihood
+    meta = {"synthetic": True, "source": "bootstrap"}
+    if data.kind in ("lifetime_means", "off_rates") and data.n_unknown:
+        return _resample_n_unknown(data, bond, rng, lik, terms)
+    if data.kind in ("lifetime_means", "off_rates"):
+        n_rep = np.maximum(2, np.round(data.n_eff)).astype(np.int64)
+        rows = []
+        for f, n in zip(data.force_n, n_rep, strict=True):
+            t = _lifetimes_at(bond, f, n, rng)
+            m = t.mean()
+            sd = float(t.std(ddof=1))
+            rows.append((m, sd))
+        m = np.array([r[0] for r in rows])
+        sd = np.array([r[1] for r in rows])
+        given_n = np.isfinite(data.n_events)
+        n_col = np.where(given_n, n_rep, np.nan) if given_n.any() else None
+        if data.kind == "lifetime_means":
+            sem = np.where(np.isfinite(data.sem_s), sd / np.sqrt(n_rep), np.nan)
+            sd_col = np.where(np.isfinite(data.sd_s), sd, np.nan) if np.isfinite(data.sd_s).any() else None
+            new = LifetimeMeansData.from_arrays(data.force_n, m, n_col, sem if np.isfinite(sem).any() else None,
+                                                sd_col, **meta)
+        else:
+            sem = np.where(np.isfinite(data.sem_1_s), sd / np.sqrt(n_rep) / (m * m), np.nan)
+            new = OffRateData.from_arrays(data.force_n, 1.0 / m, n_col, sem if np.isfinite(sem).any() else None,
+                                          **meta)
+    elif data.kind == "survival_curve":
+        fs, ts, rem, n0s = [], [], [], []
+        last = []
+        for (f, t, _cnt, n0), t0 in zip(data.curves, data.starts, strict=True):
+            n_b = max(1, int(round(n0)))
+            if t0 > 0.0:  # left-truncated: n_b bonds still bound at t0, a row there and no n0
+                life = _alive_after(bond, f, t0, t[-1], n_b, rng)
+                fs.append(f)
+                ts.append(t0)
+                rem.append(float(n_b))
+                n0s.append(math.nan)
+            else:
+                life = bond.sample_rupture_times(np.array([0.0, t[-1]]), np.array([f, f]), n_b, seed=rng)
+            for tj in t:
+                fs.append(f)
+                ts.append(tj)
+                rem.append(float(np.sum(~(life <= tj))))
+                n0s.append(float(n_b) if t0 == 0.0 else math.nan)
+            last.append((len(rem) - 1, n_b))
+        rem = np.array(rem)
+        n0s = np.array(n0s)
+        if not any(rem[i] < nb for i, nb in last):  # every bond survived: one rupture at the end of the first
+            rem[last[0][0]] -= 1.0  # curve, so that the replicate is valid
+        new = SurvivalCurveData.from_arrays(np.array(fs), np.array(ts), remaining=rem, n0=n0s, **meta)
+    else:
+        means, sds, ns = [], [], []
+        for r, n in zip(data.loading_rate_n_s, data.n_events, strict=True):
+            f = _ramp_forces(bond, r, int(n), rng)
+            f = np.where(np.isfinite(f) & (f > 0), f, C.MAX_BOND_FORCE_N)
+            means.append(f.mean())
+            sds.append(float(f.std(ddof=1)) if f.size > 1 else float(f.mean()) * 0.1)
+            ns.append(f.size)
+        means, sds, ns = np.array(means), np.array(sds), np.array(ns, dtype=float)
+        new = RampMeansData.from_arrays(data.loading_rate_n_s, means, ns, sds, None, **meta)
+    return new, make_summary_likelihood(new)
+
+
 def resample(data, bond, lik, mech, rng, terms=None):
     """A parametric-bootstrap replicate of ``data`` under ``bond`` (and mechanics), same design (physics.md §10).
 
@@ -119,8 +343,6 @@ def resample(data, bond, lik, mech, rng, terms=None):
     from .likelihood import DetachmentLikelihood, LifetimeLikelihood, RampLikelihood
 
     if data.kind in ("lifetime_means", "off_rates", "survival_curve", "ramp_means"):
-        from .summary import resample_summary
-
         return resample_summary(data, bond, rng, lik=lik, terms=terms)
     if data.kind == "lifetimes":
         f, c = data.force_n, data.censored
