@@ -21,7 +21,7 @@ from typer.testing import CliRunner
 from tetherflow import scenario_file as sf
 from tetherflow.bonds import BellBond
 from tetherflow.cli import app
-from tetherflow.inference import fit, load_fit, sample_lifetimes, survival_band, write_csv
+from tetherflow.inference import fit, load_fit, sample_lifetimes, survival_band, with_band, write_csv
 from tetherflow.inference._engine import bond_history
 from tetherflow.inference.runband import band_problem
 from tetherflow.run import Run, run_file
@@ -166,7 +166,7 @@ def test_a_preset_bond_has_no_band(folder):
     run = run_file(sf.load("case.toml"))
     with pytest.raises(ParameterError, match="preset papg_galabiose, not fitted.*no fit uncertainty"):
         survival_band(run)
-    assert run.with_band() is run
+    assert with_band(run) is run
 
 
 def test_an_invalid_run_has_no_band(folder):
@@ -238,9 +238,9 @@ def test_load_fit_gives_back_the_fit(folder):
     post = load_fit("fitb.toml")
     assert post.samples is not None and post.samples.shape[1] == 2 and not post.profiles
     assert load_fit("fitb.toml", posterior=False).samples is None
-    # run_file(band=True) is the command line's band
+    # with_band(run_file(...)) is the command line's band
     Path("case.toml").write_text(scenario())
-    run = run_file(sf.load("case.toml"), band=True)
+    run = with_band(run_file(sf.load("case.toml")))
     d = json.loads(cli("run", "case.toml", "--json").stdout)["survival_band"]
     assert run.band.method == "profile" and run.band.lower == pytest.approx(d["lower"], rel=1e-12)
     assert run.band.upper == pytest.approx(d["upper"], rel=1e-12) and run.band_note == ""
@@ -251,3 +251,36 @@ def test_load_fit_gives_back_the_fit(folder):
     Path("fitb.samples.csv").write_text(Path("fitb.samples.csv").read_text() + "1,1\n")
     alt = load_fit("fitb.toml")
     assert alt.samples is None and alt.profiles and "has changed since the fit" in alt.rebuilt_from["samples_note"]
+
+
+def test_a_shipped_fitted_preset_file_has_its_band(tmp_path, monkeypatch):
+    """``[bond] file`` naming a shipped fitted preset's file: the fit names its data as ``package:tetherflow/...``,
+    found inside the installed package (and checked by its sha256), not "not found"; a preset fitted with
+    ``--n-unknown common`` (its nuisance n) is rebuilt with it: the rebuilt ln L is the file's."""
+    import tomllib
+
+    from tetherflow.datasets import path as dataset_path
+    from tetherflow.datasets.fitted import shipped_dir
+    from tetherflow.inference.runband import _locate
+
+    monkeypatch.chdir(tmp_path)
+    fit_file = shipped_dir() / "lselectin_2gsp6.toml"
+    prov = tomllib.loads(fit_file.read_text(encoding="utf-8"))["bond"]["fit"]
+    assert prov["data_file"] == "package:tetherflow/datasets/data/lselectin_2gsp6.csv"
+    found = _locate(prov["data_file"], fit_file, "data file", prov["data_sha256"])
+    assert found == dataset_path("lselectin_2gsp6").resolve()
+    with pytest.raises(ParameterError, match="has changed since the fit"):
+        _locate(prov["data_file"], fit_file, "data file", "0" * 64)
+    for name in ("lselectin_2gsp6", "tcr_ot1_g4"):  # (tcr_ot1_g4: n not reported, a fitted common n)
+        assert band_problem(shipped_dir() / f"{name}.toml") == "", name
+    common_n = shipped_dir() / "tcr_ot1_g4.toml"
+    file_fit = tomllib.loads(common_n.read_text(encoding="utf-8"))["bond"]["fit"]
+    assert "n" in file_fit["nuisance"]
+    rebuilt = load_fit(common_n)  # (read with n_unknown = "common", as it was fitted; refused before)
+    assert rebuilt.log_likelihood == pytest.approx(file_fit["log_likelihood"], abs=1e-3)
+    Path("case.toml").write_text(scenario(bond=f'file = "{fit_file}"'))
+    r = cli("run", "case.toml", "--json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["survival_band_note"] is None and d["survival_band"]["lower"] <= d["survival_at_end"]
+    assert d["survival_at_end"] <= d["survival_band"]["upper"]

@@ -86,14 +86,13 @@ def provenance_notes(scenario: Scenario, bond: Bond | None) -> list[str]:
     return notes
 
 
-def run_file(spec: ScenarioFile, *, progress=None, band: bool = False) -> Run:
+def run_file(spec: ScenarioFile, *, progress=None) -> Run:
     """Simulate a scenario file: the trajectory with the bond's survival carried along every step.
 
-    ``progress``: an optional callable ``progress(fraction)`` of the simulated time (see :func:`simulate`).
-    ``band``: when the bond comes from a fit file (``[bond] file = "fit.toml"``), also its survival band
-    (:meth:`Run.with_band`; what ``tetherflow run`` does)."""
-    run = Run(spec=spec, trajectory=simulate(spec.scenario, spec.bond, progress=progress))
-    return run.with_band() if band else run
+    ``progress``: an optional callable ``progress(fraction)`` of the simulated time (see :func:`simulate`). When the
+    bond comes from a fit file (``[bond] file = "fit.toml"``), :func:`tetherflow.inference.with_band` adds its
+    survival band (what ``tetherflow run`` does): the band is the fit's, computed a floor above this module."""
+    return Run(spec=spec, trajectory=simulate(spec.scenario, spec.bond, progress=progress))
 
 
 @dataclass(frozen=True)
@@ -160,7 +159,8 @@ class Run:
 
     spec: ScenarioFile
     trajectory: Trajectory
-    #: The survival band when the bond comes from a fit file and it was asked for (:meth:`with_band`), else None.
+    #: The survival band when the bond comes from a fit file and it was asked for
+    #: (:func:`tetherflow.inference.with_band`), else None.
     band: SurvivalBand | None = None
     #: Why a run whose bond comes from a fit file has no band ("" otherwise).
     band_note: str = ""
@@ -196,15 +196,6 @@ class Run:
 
     def provenance_notes(self) -> list[str]:
         return provenance_notes(self.trajectory.scenario, self.bond)
-
-    def with_band(self, level: float = 0.95) -> Run:
-        """This run with the survival band of its fitted bond (:attr:`band`, from
-        :func:`tetherflow.inference.runband.survival_band`), or with :attr:`band_note` saying why there is none
-        (a fit that cannot be rebuilt, an invalid run); a run whose bond is not from a fit file is returned as it
-        is (it has no band)."""
-        from .inference.runband import with_band
-
-        return with_band(self, level=level)
 
     def attrs(self) -> dict:
         """Attributes added to the trajectory's: the bond, its provenance, the survival at the end, the file."""

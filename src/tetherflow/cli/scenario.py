@@ -215,7 +215,7 @@ def run_command(
     fitted = band and spec.bond is not None and bool(spec.bond_file)
     why_no_band = ""
     if fitted:  # checked before any work: the files the band needs (their absence is a note, not an error)
-        from ..inference.runband import band_problem
+        from ..inference.runband import band_problem, with_band
 
         why_no_band = band_problem(spec.bond_file)
     with TimeBar(progress_wanted() and not as_json) as tbar:  # by simulated time: long runs show how far they are
@@ -224,7 +224,7 @@ def run_command(
         run = dataclasses.replace(run, band_note=why_no_band)
     elif fitted:
         with Phases(["survival band"], progress_wanted() and not as_json) as bar:  # the fit is rebuilt: seconds
-            run = run.with_band()
+            run = with_band(run)
             bar.next()
     with Phases(["writing " + out.name], progress_wanted() and not as_json) as bar:
         written = write_pair(out, csv_path, run.to_netcdf, lambda p: run.to_csv(p, units=csv_units))

@@ -27,6 +27,7 @@ import dataclasses
 import hashlib
 import math
 import warnings
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -53,13 +54,37 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+#: How a fit file names a file shipped inside an installed package (the fitted presets name their data so):
+#: ``package:tetherflow/datasets/data/x.csv``.
+PACKAGE_PREFIX = "package:"
+
+
+def _package_file(recorded: str) -> Path | None:
+    """The file ``package:<package>/<path>`` names, inside the installed package (None when the package is not
+    installed, or the name is not of that form)."""
+    parts = recorded[len(PACKAGE_PREFIX):].strip("/").split("/")
+    if len(parts) < 2 or not all(parts):
+        return None
+    try:
+        root = resources.files(parts[0])
+    except (ModuleNotFoundError, TypeError, ValueError):
+        return None
+    return Path(str(root.joinpath(*parts[1:])))
+
+
 def _locate(recorded: str, fit_path: Path, what: str, sha256: str | None) -> Path:
     """The file a fit file names: where it was recorded (absolute, or relative to the fit file's folder or to the
-    current folder), else the same name beside the fit file; with ``sha256``, the one whose content matches."""
+    current folder; ``package:...`` inside the installed package, as the shipped fitted presets name their data),
+    else the same name beside the fit file; with ``sha256``, the one whose content matches."""
     if not recorded:
         raise ParameterError(f"the fit file names no {what}")
-    rec = Path(recorded).expanduser()
-    cands = [rec] if rec.is_absolute() else [fit_path.parent / rec, Path.cwd() / rec]
+    if recorded.startswith(PACKAGE_PREFIX):
+        shipped = _package_file(recorded)
+        rec = Path(recorded[len(PACKAGE_PREFIX):])
+        cands = [shipped] if shipped is not None else []
+    else:
+        rec = Path(recorded).expanduser()
+        cands = [rec] if rec.is_absolute() else [fit_path.parent / rec, Path.cwd() / rec]
     cands.append(fit_path.parent / rec.name)
     changed = None
     for c in dict.fromkeys(p.resolve() for p in cands):
@@ -120,9 +145,11 @@ def _plan(p: Path, prov: dict) -> dict:
             samples = _locate(str(b["samples_file"]), p, "posterior samples file", b.get("samples_sha256"))
         except ParameterError as e:
             samples_note = f"{e}; the profile likelihood is used instead"
+    nuisance = prov.get("nuisance")
+    n_unknown = "common" if isinstance(nuisance, dict) and "n" in nuisance else None  # (fitted with --n-unknown)
     return {"kind": kind, "free": free, "values": values, "log_likelihood": ll, "kbt_j": kbt, "seed": seed,
-            "model": model, "data_file": data, "samples_file": samples, "samples_note": samples_note,
-            "fit_file": p, "bayes": b if isinstance(b, dict) else None}
+            "model": model, "data_file": data, "n_unknown": n_unknown, "samples_file": samples,
+            "samples_note": samples_note, "fit_file": p, "bayes": b if isinstance(b, dict) else None}
 
 
 def band_problem(fit_file) -> str:
@@ -194,7 +221,7 @@ def load_fit(fit_file, *, posterior: bool = True):
     p, bond, prov = _read_fit(fit_file)
     plan = _plan(p, prov)
     where = f"fit file {str(p)!r}"
-    data = read_data(plan["data_file"], plan["kind"])
+    data = read_data(plan["data_file"], plan["kind"], n_unknown=plan["n_unknown"])
     try:
         model = make_model(plan["model"], free=plan["free"], kbt_j=plan["kbt_j"], scenario_bond=bond)
     except ParameterError as e:
