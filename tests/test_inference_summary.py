@@ -667,12 +667,12 @@ def test_markov_ramp_means_likelihood_cost_is_counted_and_bounded(tmp_path):
 
 
 def test_markov_ramp_means_fit_over_the_cost_limit_is_refused_before_any_work(tmp_path, monkeypatch):
-    from tetherflow.inference import api, summary_likelihood
+    from tetherflow.inference import api, summary_kernels
 
     def boom(*a, **k):
         raise AssertionError("the Markov ramp moments ran: the refusal must come before any work")
 
-    monkeypatch.setattr(summary_likelihood, "_markov_ramp_march", boom)
+    monkeypatch.setattr(summary_kernels, "_markov_ramp_march", boom)
     rates = np.geomspace(1.0, 1e5, 300)
     rows = "\n".join(f"{r:.6g},{20 + 2 * math.log(r):.6g},2.0,,20" for r in rates)
     p = tmp_path / "many.csv"
@@ -716,13 +716,13 @@ def test_a_markov_model_with_more_free_rates_than_the_summary_gives_numbers_is_r
     # spread) = 7 numbers against fimh_mannose's 8 free rates: a ridge the optimiser searched for > 500 CPU-seconds.
     # Refused in one line before any likelihood is evaluated; catch_slip (4 parameters) on the same file is not.
     from tetherflow.cli import app
-    from tetherflow.inference import api, summary_likelihood
+    from tetherflow.inference import api, summary_kernels
 
     p = tmp_path / "d.csv"
     p.write_text(_REPRO_RAMP_MEANS)
     d = read_data(p)
     assert api._summary_numbers(d) == 7
-    monkeypatch.setattr(summary_likelihood, "_markov_ramp_march", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(summary_kernels, "_markov_ramp_march", lambda *a, **k: 1 / 0)
     res = CliRunner().invoke(app, ["fit", str(p), "--model", "catch_slip", "--compare", "fimh_mannose",
                                    "--n-boot", "0", "-o", str(tmp_path / "f.toml")])
     assert res.exit_code == 2, res.output

@@ -33,6 +33,7 @@ from . import _engine
 from . import constants as C
 from .likelihood_kernels import (  # (re-exported: the tests read two of the kernels here)
     _finite,
+    _log_rate_and_weights,
     _log_rate_one_state,
     _markov_lifetimes_ll,
     _markov_log_survivals,
@@ -94,18 +95,10 @@ class LifetimeLikelihood:
         if terms.n_states != 1:
             return None
         f = self.force
-        e = terms.log_k0[None, :] + terms.a[None, :] * f[:, None] + terms.b[None, :] * (f * f)[:, None]
-        capped = e > EXP_ARG_CAP
-        e = np.minimum(e, EXP_ARG_CAP)
-        m = e.max(axis=1)
-        ex = np.exp(e - m[:, None])
-        tot = ex.sum(axis=1)
-        lk = m + np.log(tot)
+        lk, w = _log_rate_and_weights(terms, f)
         k_t = np.exp(np.minimum(lk + self.log_t, EXP_ARG_CAP))
         ll = lk[self.unc].sum() - k_t.sum()
-        w = ex / tot[:, None]
         de = w * (self.unc.astype(float) - k_t)[:, None]
-        de[capped] = 0.0
         return (_finite(ll), de.sum(axis=0), (de * f[:, None]).sum(axis=0), (de * (f * f)[:, None]).sum(axis=0))
 
 

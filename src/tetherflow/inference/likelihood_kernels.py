@@ -48,7 +48,7 @@ def _log_rates_at(f, src, dst, log_k0, a, b, n_states, want_unbind):
 
 
 # The Markov steps here call the kernels of tetherflow.bonds.kernels (step_matrix, expm_stochastic, markov_step,
-# bound_step). _advance_bound, _markov_lifetimes_ll and summary_likelihood._markov_curves_ll keep their own loops
+# bound_step). _advance_bound, _markov_lifetimes_ll and summary_kernels._markov_curves_ll keep their own loops
 # around them because their state differs from Bond.survival's: the bound probabilities renormalised to sum 1 with
 # ln S carried apart (S reaches 1e-300 and below in a likelihood), sub-steps chosen by the decay, a quasi-stationary
 # shortcut; _markov_log_survivals steps the full chain as Bond.survival does (markov_step) until S < 1e-100.
@@ -261,6 +261,19 @@ def _one_state_log_hazards(t_all, f_all, offsets, log_k0, a, b):
 
 
 @jit
+def linear_step_factors(d):
+    """(A, B) of the integral of e^{aF} over a step on which aF changes linearly by d = |a ΔF| >= 0, taken from the
+    end with the larger exponent: A = (1 − e^{−d})/d (the step integral over dt e^{a F_hi}) and
+    B = (1 − e^{−d}(1 + d))/d² (its first moment); the series 1 − d/2 + d²/6 and 1/2 − d/3 + d²/8 for d < 1e-4.
+    One home for the one-state hazard terms (:func:`_one_state_log_hazard_terms`) and the ramp moments of
+    :mod:`.summary_kernels`."""
+    if d < 1e-4:
+        return 1.0 - 0.5 * d + d * d / 6.0, 0.5 - d / 3.0 + d * d / 8.0
+    em = math.exp(-d)
+    return -math.expm1(-d) / d, (-math.expm1(-d) - d * em) / (d * d)
+
+
+@jit
 def _one_state_log_hazard_terms(t_all, f_all, offsets, log_k0, a):
     """Per history h and term m (b = 0 only): ln H_hm = ln k0_m + ln ∫ e^{a_m F(t)} dt and
     ∂ ln H_hm/∂a_m = ∫ F e^{aF} dt / ∫ e^{aF} dt, exact for piecewise-linear F.
@@ -292,14 +305,7 @@ def _one_state_log_hazard_terms(t_all, f_all, offsets, log_k0, a):
                     fh, fl = f1, f2
                 else:
                     fh, fl = f2, f1
-                d = abs(ak * (f2 - f1))
-                if d < 1e-4:
-                    A = 1.0 - 0.5 * d + d * d / 6.0
-                    B = 0.5 - d / 3.0 + d * d / 8.0
-                else:
-                    em = math.exp(-d)
-                    A = -math.expm1(-d) / d
-                    B = (-math.expm1(-d) - d * em) / (d * d)
+                A, B = linear_step_factors(abs(ak * (f2 - f1)))
                 w = dt * math.exp(ak * fh - c)
                 acc += w * A
                 acc_f += w * (fh * A + (fl - fh) * B)
@@ -403,6 +409,19 @@ def _log_rate_one_state(terms, f):
     e = np.minimum(e, EXP_ARG_CAP)
     m = e.max(axis=1)
     return m + np.log(np.exp(e - m[:, None]).sum(axis=1))
+
+
+def _log_rate_and_weights(terms, f):
+    """ln k(F) of a one-state bond and the weights w_m = k_m/k of its terms (0 where the exponent is capped)."""
+    e = terms.log_k0[None, :] + terms.a[None, :] * f[:, None] + terms.b[None, :] * (f * f)[:, None]
+    capped = e > EXP_ARG_CAP
+    e = np.minimum(e, EXP_ARG_CAP)
+    m = e.max(axis=1)
+    ex = np.exp(e - m[:, None])
+    tot = ex.sum(axis=1)
+    w = ex / tot[:, None]
+    w[capped] = 0.0
+    return m + np.log(tot), w
 
 
 def full_rates(terms, f: float) -> np.ndarray:

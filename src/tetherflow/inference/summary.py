@@ -41,7 +41,7 @@ from ..validation import ParameterError
 from . import constants as C
 from . import summary_constants as SC
 from .events import LifetimeData, RampData
-from .table import DataSet, decode_file, read_table
+from .table import DataSet, check_required, decode_file, read_table
 
 __all__ = ["COLUMNS", "SUMMARY_KINDS", "LifetimeMeansData", "OffRateData", "RampMeansData", "SurvivalCurveData",
            "parse_summary", "read_summary", "write_summary_csv"]
@@ -737,12 +737,7 @@ def parse_summary(text: str, kind: str, *, source: str = "<string>", sha256: str
 
 def _check_header(kind, order, where, n_unknown=None):
     spec = COLUMNS[kind]
-    for col, (_, required, example) in spec.items():
-        if required and col not in order:
-            ex = f"{col} [{example}]" if example else col
-            need = ", ".join(c for c, v in spec.items() if v[1])
-            raise ParameterError(f"{where}: the required column {col!r} is missing (write it as '{ex}'; {kind} data "
-                                 f"need {need})")
+    check_required(where, kind, spec, order)
     has = set(order)
     if kind in ("lifetime_means", "off_rates") and not has & {"n", "sem"} and not n_unknown:
         u = spec["sem"][2]

@@ -144,7 +144,7 @@ def conditional_band(fit, f, t0, tt, band_method):
 
 def _plot_ramp_means(fit, fig, band_method):
     from .predict import band
-    from .summary_likelihood import ramp_moments
+    from .summary_kernels import ramp_moments
 
     d = fit.data
     ax = fig.add_subplot(1, 1, 1)

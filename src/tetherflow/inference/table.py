@@ -23,8 +23,8 @@ from .._io import read_input
 from ..units import registry, screen_quantity
 from ..validation import ParameterError
 
-__all__ = ["HEADER", "MAX_ROWS", "SEPARATORS", "DataSet", "Table", "decode_file", "header_line", "read_table",
-           "separator", "unit_factor"]
+__all__ = ["HEADER", "MAX_ROWS", "SEPARATORS", "DataSet", "Table", "check_required", "decode_file", "header_line",
+           "read_table", "separator", "unit_factor"]
 
 #: Most rows accepted in a data file (a guard against reading something that is not a data table).
 MAX_ROWS = 10_000_000
@@ -120,13 +120,15 @@ class Table:
     sep: str
 
 
-def _required(name, ln, kind, spec, order):
+def check_required(where: str, kind: str, spec: dict, order) -> None:
+    """Every required column of ``spec`` is among the header's columns ``order`` (``where``: the header line, for
+    the message), else a one-line error naming the first missing one, how to write it and all the required ones."""
     for col, (_, required, example) in spec.items():
         if required and col not in order:
             ex = f"{col} [{example}]" if example else col
             need = ", ".join(c for c, v in spec.items() if v[1])
-            raise ParameterError(f"{name}: line {ln} (header): the required column {col!r} is missing (write it as "
-                                 f"'{ex}'; {kind} data need {need})")
+            raise ParameterError(f"{where}: the required column {col!r} is missing (write it as '{ex}'; {kind} data "
+                                 f"need {need})")
 
 
 def read_table(text: str, name: str, kind: str, spec: dict, *, value, example: str, no_header: str,
@@ -136,8 +138,8 @@ def read_table(text: str, name: str, kind: str, spec: dict, *, value, example: s
 
     ``value(ln, col, text, sep, factor)`` turns one field into the value kept (or raises the one-line error);
     ``unit(col, unit, where)`` may give a column's factor itself (else None: a count takes no unit, the rest go
-    through :func:`unit_factor`); ``check_header(order, where)`` checks the header's columns further (by default
-    the required ones must be there); ``example`` is the header shown when a field is not ``name [unit]``,
+    through :func:`unit_factor`); ``check_header(order, where)`` checks the header's columns (by default
+    :func:`check_required`); ``example`` is the header shown when a field is not ``name [unit]``,
     ``no_header`` what the message of a file without a header adds; ``separator_hints``: say when a line mixes
     separators.
     """
@@ -197,7 +199,7 @@ def read_table(text: str, name: str, kind: str, spec: dict, *, value, example: s
             if check_header is not None:
                 check_header(order, where)
             else:
-                _required(name, ln, kind, spec, order)
+                check_required(where, kind, spec, order)
             continue
         if len(fields) != len(order):
             hint, plural = "", "s"
