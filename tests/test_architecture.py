@@ -36,17 +36,23 @@ def test_contributing_points_to_the_map():
     assert "docs/architecture.md" in (ROOT / "CONTRIBUTING.md").read_text(encoding="utf-8")
 
 
-def _import_graph() -> dict[str, set[str]]:
-    """Module -> the tetherflow modules it imports, counting imports inside functions (read with ast: nothing is
-    imported)."""
-    import ast
-
+def _modules() -> dict:
+    """Module name -> (its file, whether it is a package's __init__), for every module of src/tetherflow."""
     src = ROOT / "src"
     mods = {}
     for p in (src / "tetherflow").rglob("*.py"):
         parts = list(p.relative_to(src).with_suffix("").parts)
         is_pkg = parts[-1] == "__init__"
         mods[".".join(parts[:-1] if is_pkg else parts)] = (p, is_pkg)
+    return mods
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """Module -> the tetherflow modules it imports, counting imports inside functions (read with ast: nothing is
+    imported)."""
+    import ast
+
+    mods = _modules()
     graph = {}
     for m, (p, is_pkg) in mods.items():
         out = set()
@@ -98,10 +104,50 @@ def _circles(graph) -> list[set[str]]:
 
 
 def test_import_circles_do_not_grow():
-    """Issue 20 wants none; three remain (docs/architecture.md, 'What is not yet as it should be'). This test keeps
-    them from growing and keeps the ones already opened open: the sweep package and the bond kernels are in none."""
+    """Issue 20 wants none; one remains (docs/architecture.md, 'What is not yet as it should be'). This test keeps
+    it from growing and keeps the ones already opened open: the sweep, inference and command-line packages, the
+    data-set figures and the bond kernels are in none."""
     circles = _circles(_import_graph())
-    assert len(circles) <= 3, [sorted(c) for c in circles]
+    assert len(circles) <= 1, [sorted(c) for c in circles]
     in_circles = set().union(*circles) if circles else set()
-    assert not {m for m in in_circles if m.startswith("tetherflow.sweep")}, sorted(in_circles)
+    opened = ("tetherflow.sweep", "tetherflow.inference", "tetherflow.cli")
+    assert not {m for m in in_circles if m.startswith(opened)}, sorted(in_circles)
+    assert not in_circles & {"tetherflow.datasets.figures", "tetherflow.datasets.refit"}, sorted(in_circles)
     assert "tetherflow.bonds.kernels" not in in_circles and "tetherflow.columns" not in in_circles
+
+
+def _private_imports() -> list[str]:
+    """``from <module of another package> import _name``: a private name taken across packages (read with ast;
+    a private module such as ``tetherflow._io`` is shared by design and does not count, its names do)."""
+    import ast
+
+    mods = _modules()
+
+    def package(m):
+        return m if mods[m][1] else m.rsplit(".", 1)[0]
+
+    out = []
+    for m, (p, is_pkg) in mods.items():
+        for node in ast.walk(ast.parse(p.read_text(encoding="utf-8"))):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            base = m.split(".") if is_pkg else m.split(".")[:-1]
+            name = (".".join(base[: len(base) - (node.level - 1)] + ([node.module] if node.module else []))
+                    if node.level else node.module or "")
+            if name not in mods:
+                continue
+            for a in node.names:
+                private = a.name.startswith("_") and not a.name.startswith("__")
+                if private and f"{name}.{a.name}" not in mods and package(name) != package(m):
+                    out.append(f"{m} <- {name}.{a.name}")
+    return sorted(out)
+
+
+def test_no_new_private_names_imported_across_packages():
+    """Issue 20: no private names imported across packages. Three remain, in files of the TOML readers' rework
+    (scenario_file.py's [bond] table reader, adhesion/file.py's quantity reader); none may be added."""
+    remaining = {"tetherflow.inference._engine <- tetherflow.scenario_file._bond",
+                 "tetherflow.inference._engine <- tetherflow.scenario_file._one_line",
+                 "tetherflow.sweep.adhesion <- tetherflow.adhesion.file._extra_quantity"}
+    found = _private_imports()
+    assert set(found) <= remaining, sorted(set(found) - remaining)
