@@ -151,3 +151,39 @@ def test_no_new_private_names_imported_across_packages():
                  "tetherflow.sweep.adhesion <- tetherflow.adhesion.file._extra_quantity"}
     found = _private_imports()
     assert set(found) <= remaining, sorted(set(found) - remaining)
+
+
+#: The floors of docs/architecture.md, as module-name prefixes (the longest matching prefix wins; package faces
+#: ``__init__`` are the package's floor).
+FLOORS = {
+    "constants": 1, "_codes": 1, "validation": 1, "_jit": 1, "_cache": 1, "_steprule": 1, "columns": 1, "_util": 1,
+    "_version": 1, "units": 2, "_io": 2, "_progress": 2, "hydro": 3, "bonds": 3, "tethers": 3, "scenario": 4,
+    "presets": 4, "channel": 4, "flows": 4, "engine": 5, "adhesion": 5, "brownian": 5, "result": 6, "run": 6,
+    "adhesion.result": 6, "scenario_file": 7, "adhesion.file": 7, "sweep.file": 7, "inference.fitfile": 7,
+    "inference.quantities": 7, "analysis": 8, "sweep": 8, "inference": 8, "tracks": 8, "datasets": 8,
+    "reproduce": 8, "plotting": 8, "adhesion.plotting": 8, "cli": 9,
+}
+
+
+def _floor(module: str):
+    rel = module[len("tetherflow."):]
+    hits = [p for p in FLOORS if rel == p or rel.startswith(p + ".")]
+    return FLOORS[max(hits, key=len)] if hits else None
+
+
+def test_upward_arrows_do_not_grow():
+    """Issue 20 wants no module importing one on a higher floor (function-level imports counted). These remain
+    (docs/architecture.md, 'What is not yet as it should be'); none may be added."""
+    graph = _import_graph()
+    up = {f"{m} -> {t}" for m, ts in graph.items() for t in ts
+          if _floor(m) is not None and _floor(t) is not None and _floor(t) > _floor(m)}
+    remaining = {
+        "tetherflow.adhesion -> tetherflow.adhesion.file", "tetherflow.adhesion -> tetherflow.adhesion.plotting",
+        "tetherflow.adhesion -> tetherflow.adhesion.result", "tetherflow.adhesion.engine -> tetherflow.adhesion.result",
+        "tetherflow.bonds.presets -> tetherflow.datasets.fitted", "tetherflow.engine.driver -> tetherflow.result",
+        "tetherflow.engine.validity -> tetherflow.result",
+        "tetherflow.inference.fitfile -> tetherflow.inference._engine",
+        "tetherflow.run -> tetherflow.datasets.fitted", "tetherflow.run -> tetherflow.scenario_file",
+        "tetherflow.sweep.file -> tetherflow.sweep.axes",
+    }
+    assert up <= remaining, sorted(up - remaining)
