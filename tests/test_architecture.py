@@ -98,10 +98,18 @@ def _circles(graph) -> list[set[str]]:
 
 
 def test_import_circles_do_not_grow():
-    """Issue 20 wants none; three remain (docs/architecture.md, 'What is not yet as it should be'). This test keeps
-    them from growing and keeps the ones already opened open: the sweep package and the bond kernels are in none."""
+    """Issue 20 wants none; eight remain, of 38 modules (docs/architecture.md, 'What is not yet as it should be'):
+    the scenario reader's seam to adhesion/ (item 5) split main's large circle (three circles, 42 modules) into
+    the ones it hid. This test keeps them from growing and keeps the ones already opened open: the sweep package,
+    the bond kernels and the many-bond file reader are in none, and no circle joins the scenario reader to
+    adhesion/."""
     circles = _circles(_import_graph())
-    assert len(circles) <= 3, [sorted(c) for c in circles]
+    assert len(circles) <= 8, [sorted(c) for c in circles]
+    assert sum(map(len, circles)) <= 38, [sorted(c) for c in circles]
     in_circles = set().union(*circles) if circles else set()
+    assert "tetherflow.adhesion.file" not in in_circles, sorted(in_circles)
+    for c in circles:
+        reader = {m for m in c if m.startswith(("tetherflow.files", "tetherflow.scenario_file", "tetherflow.toml"))}
+        assert not (reader and any(m.startswith("tetherflow.adhesion") for m in c)), sorted(c)
     assert not {m for m in in_circles if m.startswith("tetherflow.sweep")}, sorted(in_circles)
     assert "tetherflow.bonds.kernels" not in in_circles and "tetherflow.columns" not in in_circles

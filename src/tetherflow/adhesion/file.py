@@ -5,21 +5,33 @@ here; a bare number is accepted only for 0 and for the unitless keys. Errors are
 full path, e.g. ``adhesion.linker.stiffness``), the value and the valid range; unknown keys are refused with the
 list of allowed ones. :data:`ADHESION_KEYS` documents every key (for ``tetherflow init`` and the docs).
 
-The bond of ``[adhesion.kinetics]`` is parsed by the scenario file's own ``[bond]`` parser (one parser for every
+Every value is read by :mod:`tetherflow.toml_values`, the one typed reader of TOML values; the bond of
+``[adhesion.kinetics]`` by its ``[bond]`` parser (:func:`tetherflow.toml_values.bond_table`, one parser for every
 bond kind): ``bond = "fimh_mannose"`` (a preset name) or a table ``bond = {kind = "bell", k0 = "2.6 1/s",
-x_b = "0.018 nm"}``.
+x_b = "0.018 nm"}``. Importing this module registers the section (:data:`SECTION`) with the scenario file's reader
+(:mod:`tetherflow.files.sections`), which imports it when a file has an ``[adhesion]`` table.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import math
 import re
 
 from ..bonds import BOND_PRESETS, bond_preset, thermal_energy_j
+from ..files.sections import Section, register_section
 from ..tethers import HelixPilus, tether_keys
-from ..units import quick_si, registry, screen_quantity, show, to_si
+from ..toml_values import (
+    EXTRA_UNITS,
+    bond_table,
+    boolean,
+    check_keys,
+    choice,
+    extra_quantity,
+    integer,
+    number,
+    quantity,
+)
+from ..units import show
 from ..validation import ParameterError, check_real
 from . import spec as S
 
@@ -102,71 +114,28 @@ _FIELDS = {
 }
 _CLASSES = {"receptors": S.Receptors, "ligands": S.Ligands, "linker": S.Linker, "start": S.Start,
             "numerics": S.AdhesionNumerics, "outcomes": S.Outcomes}
-#: Units of the kinds that tetherflow.units does not know.
-_EXTRA_UNITS = {"area_density": ("1/m^2", "1/um^2"), "area_rate": ("m^2/s", "um^2/s"), "inverse_length": ("1/m",
-                                                                                                         "1/nm")}
 
 
 def _check_keys(t, allowed, where):
-    for k in t:
-        if k not in allowed:
-            hint = difflib.get_close_matches(k, list(allowed), n=1) if isinstance(k, str) else []
-            dym = f" (did you mean {hint[0]}?)" if hint else ""
-            raise ParameterError(f"{where}.{k} is not a known key: allowed in [{where}] are {', '.join(allowed)}{dym}")
-
-
-def _extra_quantity(key, value, kind):
-    si, ex = _EXTRA_UNITS[kind]
-    if isinstance(value, bool) or not isinstance(value, int | float | str):
-        raise ParameterError(f"{key} = {show(value)} is not a quantity: write it with a unit, e.g. '1.5 {ex}'")
-    if not isinstance(value, str):
-        if value == 0:
-            return 0.0
-        raise ParameterError(f"{key} = {show(value)} has no unit: write it with a unit, e.g. '{value!r} {ex}'")
-    try:
-        screen_quantity(key, value, "dimensionless")
-    except ParameterError as e:
-        raise ParameterError(str(e).replace("(e.g. '1.5 ')", f"(e.g. '1.5 {ex}')")) from None
-    try:
-        v = quick_si(value, si)
-        v = float(registry().Quantity(value.strip()).to(si).magnitude) if v is None else v
-    except Exception:
-        raise ParameterError(f"{key} = {show(value)} does not parse as a quantity in {si} (e.g. '1.5 {ex}')") from None
-    if not math.isfinite(v):
-        raise ParameterError(f"{key} = {show(value)} is not finite")
-    return v
+    check_keys(t, allowed, f"{where}.", quote=False)
 
 
 def _quantity(key, value, kind):
-    if kind in _EXTRA_UNITS:
-        return _extra_quantity(key, value, kind)
-    if isinstance(value, bool) or not isinstance(value, int | float | str):
-        raise ParameterError(f"{key} = {show(value)} is not a quantity: write it as a string with a {kind} unit")
-    if not isinstance(value, str):
-        if value == 0:
-            return 0.0
-        raise ParameterError(f"{key} = {show(value)} has no unit: write it as a string with a {kind} unit")
-    return to_si(key, value, kind)
+    if kind in EXTRA_UNITS:  # (area_density, area_rate, inverse_length)
+        return extra_quantity(key, value, kind)
+    return quantity(key, value, kind, example=False)
 
 
 def _value(key, value, kind):
     """One key's value in SI (or as given for choices, bools and ints)."""
     if isinstance(kind, tuple):
-        if not isinstance(value, str) or value not in kind:
-            raise ParameterError(f"{key} = {show(value)} is not one of: {', '.join(kind)}")
-        return value
+        return choice(key, value, kind)
     if kind == "bool":
-        if not isinstance(value, bool):
-            raise ParameterError(f"{key} = {show(value)} is not one of: true, false")
-        return value
+        return boolean(key, value)
     if kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ParameterError(f"{key} = {show(value)} is not an integer")
-        return value
-    if kind == "number":
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ParameterError(f"{key} = {show(value)} is not a number")
-        return float(value)
+        return integer(key, value, whole_floats=False)
+    if kind == "number":  # (its range is the spec's to check)
+        return number(key, value, checked=False)
     return _quantity(key, value, kind)
 
 
@@ -259,16 +228,12 @@ def _pilus(key, value, length):
 
 
 def _bond(key, value):
-    from .. import scenario_file
-
     if isinstance(value, str):
-        if value not in BOND_PRESETS:
-            raise ParameterError(f"{key} = {show(value)} is not one of: {', '.join(BOND_PRESETS)}")
-        return bond_preset(value)
+        return bond_preset(choice(key, value, tuple(BOND_PRESETS)))
     if not isinstance(value, dict):
         raise ParameterError(f"{key} = {show(value)} is not a bond: give a preset name or a table as in [bond]")
     try:
-        bond, _, _ = scenario_file._bond(value)  # the one parser of bond tables
+        bond, _, _ = bond_table(value)  # the one parser of bond tables
     except ParameterError as e:
         raise ParameterError(str(e).replace("bond.", f"{key}.").replace("in [bond]", f"in [{key}]")) from None
     if bond is None:
@@ -325,7 +290,7 @@ def parse_adhesion(table: dict, *, where: str = "adhesion") -> S.AdhesionSpec:
             kw["on_rate_1_s"] = _quantity(key, raw, "rate")
         except ParameterError as e1:
             try:
-                area_rate = _extra_quantity(key, raw, "area_rate")
+                area_rate = extra_quantity(key, raw, "area_rate")
             except ParameterError:
                 raise ParameterError(str(e1).replace("expected a rate (e.g. '1.5 1/s')", "expected a rate (e.g. "
                                                      "'45 1/s') or an area rate (e.g. '0.06 um^2/s')")) from None
@@ -371,6 +336,21 @@ def parse_adhesion(table: dict, *, where: str = "adhesion") -> S.AdhesionSpec:
         return S.AdhesionSpec(**out)
     except ParameterError as e:
         raise ParameterError(f"{where}: {e}") from None
+
+
+def _stand_in(cell, spec: S.AdhesionSpec, flow):
+    """The scenario's (tether, numerics) of a many-bond file, which its run does not use (:func:`spec.placeholder`),
+    and the name of the placeholder's length in messages."""
+    tether, numerics = S.placeholder(cell.radius_m, spec.start.gap_m, flow)
+    return tether, numerics, {"tether.length_m + 2 cell.radius_m": "2 cell.radius + adhesion.start.gap"}
+
+
+#: The ``[adhesion]`` section of scenario files (:mod:`tetherflow.files.sections`): it replaces [tether], [bond]
+#: and [numerics] (the bonds are the tethers), which are refused beside it.
+SECTION = register_section(Section(
+    "adhesion", parse=lambda t, where: parse_adhesion(t, where=where),
+    replaces=(("tether", "[adhesion.linker]"), ("bond", "adhesion.kinetics.bond"), ("numerics", "[adhesion.numerics]")),
+    why="the many-bond run does not use it", stand_in=_stand_in))
 
 
 # ---------------------------------------------------------------------------------------------------------------

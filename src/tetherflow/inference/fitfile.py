@@ -19,6 +19,8 @@ import tomllib
 from pathlib import Path
 
 from .._io import atomic_write
+from ..bonds import BOND_KEYS
+from ..files.fitbond import read_fit_bond
 from . import _engine
 from .fitresult import display_quantity
 
@@ -53,7 +55,7 @@ def _q(kind: str, v: float, name: str = "") -> str:
 
 def bond_table(bond) -> list[str]:
     """Lines of a ``[bond]`` table (scenario-file keys, quantities with units) for a bond of any kind."""
-    keys = _engine.bond_keys(bond.kind)
+    keys = BOND_KEYS[bond.kind]
     lines = [f"kind = {_s(bond.kind)}", f"name = {_s(bond.name)}"]
     for key, (fld, qkind) in keys.items():
         v = getattr(bond, fld)
@@ -201,9 +203,8 @@ def write_fit_toml(fit, path, *, data_path=None) -> Path:
 
 
 def load_fit_bond(path):
-    """Read a fit file -> (Bond, provenance dict): :func:`tetherflow.scenario_file.read_fit_bond` (the one reader
-    of TOML files, also behind ``[bond] file = "fit.toml"`` in scenario files)."""
-    from ..scenario_file import read_fit_bond
-
+    """Read a fit file -> (Bond, provenance dict): :func:`tetherflow.files.fitbond.read_fit_bond` (the one reader
+    of fit files, also behind ``[bond] file = "fit.toml"`` in scenario files; its ``[bond]`` is read by
+    :func:`tetherflow.toml_values.bond_table`)."""
     return read_fit_bond(path)
 

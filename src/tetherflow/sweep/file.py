@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 from .. import scenario_file
-from .._io import read_input
+from ..toml_values import read_toml
 from ..units import example_unit
 from ..validation import ParameterError
 from .axes import resolve_axis
@@ -63,13 +62,7 @@ def load_sweep_file(path) -> dict:
     where = f"sweep file {str(path)!r}"
     if not path.exists():
         raise ParameterError(f"{where} does not exist")
-    raw = read_input(path, where, "a sweep file")
-    try:
-        d = tomllib.loads(raw.decode("utf-8-sig"))  # (a byte-order mark is accepted)
-    except UnicodeDecodeError as e:
-        raise ParameterError(f"{where} is not UTF-8 text (byte {e.start}): TOML files are UTF-8") from None
-    except (tomllib.TOMLDecodeError, ValueError, RecursionError) as e:
-        raise ParameterError(" ".join(f"{where} is not valid TOML: {e}".split())) from None
+    d = read_toml(path, where, "a sweep file", byte=True)  # (a byte-order mark is accepted)
     kind = scenario_file.other_kind(d)
     if kind == "fit":
         raise ParameterError(f"{where} is a fit file (written by tetherflow fit), not a sweep file: use it from the "
