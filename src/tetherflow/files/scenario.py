@@ -75,7 +75,6 @@ def parse(d: dict, *, source: str = "", text: str = "", base_dir=None) -> Scenar
         raise ParameterError(one_line(str(e))) from None
 
 
-
 def other_kind(d: dict) -> str | None:
     """What a TOML document that is not a scenario is, when it is another tetherflow file: "sweep" (a [base] and
     [axes]: ``tetherflow sweep``), "fit" (a [bond] with [bond.fit]: written by ``tetherflow fit``) or None."""
@@ -113,8 +112,8 @@ def _parse(d, source, text, base_dir) -> ScenarioFile:
         tether, tether_names = read_tether(table(d, "tether"))
     forces = read_forces(table(d, "forces"), preset).variant(variant)
     numerics = read_numerics(table(d, "numerics"), flow)
-    for name, spec in specs.items():  # e.g. [adhesion]: the bonds are the tethers; the scenario's tether is a
-        stand_in = _sections.section(name).stand_in  # placeholder that the run does not use
+    for sec_name, spec in specs.items():  # e.g. [adhesion]: the bonds are the tethers; the scenario's tether
+        stand_in = _sections.section(sec_name).stand_in  # is a placeholder that the run does not use
         if stand_in is not None:
             tether, numerics, renamed = stand_in(cell, spec, flow)
             tether_names = Names()
