@@ -211,7 +211,7 @@ def axis_spec(path: str, spec, adhesion):
     ``"45 1/s"``. Other axes and values are returned as they are."""
     if adhesion is None or path != "adhesion.kinetics.on_rate_1_s":
         return spec
-    from ..adhesion.file import _extra_quantity
+    from ..toml_values import extra_quantity  # (the one typed reader, as the file's on_rate key is read)
 
     density = adhesion.ligands.density_1_m2
 
@@ -219,7 +219,7 @@ def axis_spec(path: str, spec, adhesion):
         if not isinstance(v, str):
             return v
         try:
-            area_rate = _extra_quantity("adhesion.kinetics.on_rate", v, "area_rate")
+            area_rate = extra_quantity("adhesion.kinetics.on_rate", v, "area_rate")
         except ParameterError:
             return v  # a rate (or a mistake, refused as a rate)
         return f"{area_rate * density!r} 1/s"
