@@ -14,7 +14,8 @@ its flat transition list (``src``, ``dst``, ``log_k0``, ``a``, ``b``: every tran
   :func:`step_matrix` (a step's integrated rates), :func:`markov_step` (one full-chain step), :func:`bound_step`
   (its bound block, for renormalised propagation), :func:`markov_apply` (a step and the survival read from it),
   :func:`markov_propagate` (a history).
-- The engine's per-step update: :func:`bond_force_of`, :func:`bond_state_new`, :func:`bond_advance`.
+- The engine's per-step update: :func:`bond_force_of`, :func:`bond_state_new`, :func:`bond_advance` (one
+  step, by bond kind: :func:`bond_advance_rate_law`, :func:`bond_advance_markov`).
 - Jumps and sampling: :func:`exit_hazard`, :func:`partial_hazard`, :func:`exit_rate`, :func:`choose_exit` (also
   the many-bond kinetics'), :func:`sample_ruptures` (rupture times, Gillespie 1977 with time-dependent rates).
 
@@ -435,17 +436,38 @@ def bond_advance(q, f1, f2, dt, src, dst, log_k0, a, b, n_states, markov, W, L_r
     on the bond goes linearly from f1 to f2 (N); returns the survival after the step.
 
     The same arithmetic as :meth:`Bond.survival` (physics.md §5): the exact step integral of every rate
-    (:func:`log_term_integral`), then the hazard (single-state) or the exact matrix exponential (Markov).
-    ``W`` ((N+1)^2) and ``L_row`` (n_terms) are work arrays.
+    (:func:`log_term_integral`), then the hazard (single-state, :func:`bond_advance_rate_law`) or the exact matrix
+    exponential (Markov, :func:`bond_advance_markov`). ``W`` ((N+1)^2) and ``L_row`` (n_terms) are work arrays.
     """
+    if markov:
+        return bond_advance_markov(q, f1, f2, dt, src, dst, log_k0, a, b, n_states, W, L_row)
+    return bond_advance_rate_law(q, f1, f2, dt, log_k0, a, b, n_states, L_row)
+
+
+@jit
+def _step_log_row(L_row, f1, f2, dt, log_k0, a, b):
+    """L_row[k] = log of the exact integral of transition k's rate over the step (:func:`log_term_integral`)."""
     for k in range(log_k0.shape[0]):
         L_row[k] = log_term_integral(log_k0[k], a[k], b[k], f1, f2, dt)
-    if markov:
-        s = markov_apply(q, L_row, src, dst, n_states, W, q[n_states + 1])
-    else:
-        h = hazard_increment(q[n_states], L_row)
-        q[n_states] = h
-        s = math.exp(-h)
+
+
+@jit
+def bond_advance_rate_law(q, f1, f2, dt, log_k0, a, b, n_states, L_row):
+    """:func:`bond_advance` of a single-state bond: the hazard of the step added to q[N], S = exp(-H). (One kernel
+    per bond kind, so that a compiled caller that knows its kind compiles only its own.)"""
+    _step_log_row(L_row, f1, f2, dt, log_k0, a, b)
+    h = hazard_increment(q[n_states], L_row)
+    q[n_states] = h
+    s = math.exp(-h)
+    q[n_states + 1] = s
+    return s
+
+
+@jit
+def bond_advance_markov(q, f1, f2, dt, src, dst, log_k0, a, b, n_states, W, L_row):
+    """:func:`bond_advance` of a Markov bond: one exact step of the full chain (:func:`markov_apply`)."""
+    _step_log_row(L_row, f1, f2, dt, log_k0, a, b)
+    s = markov_apply(q, L_row, src, dst, n_states, W, q[n_states + 1])
     q[n_states + 1] = s
     return s
 

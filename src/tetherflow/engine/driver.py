@@ -13,14 +13,15 @@ import numpy as np
 
 from .. import _codes as K
 from .. import constants as C
-from ..bonds import Bond, bond_advance, bond_force_of
+from ..bonds import Bond, bond_force_of
+from ..bonds.kernels import bond_advance_markov, bond_advance_rate_law
 from ..columns import N_UNBONDED, NAMES, RECORDED, columns, derive
 from ..result import Trajectory
 from ..scenario import Scenario
 from ..validation import ParameterError
 from .bundles import BondCarry, FlowTable, HistoryWork, Model, Recording
 from .forces import masses
-from .loop import run_loop
+from .loop import loop_for, specialisation
 from .packing import bond_arrays, breakpoints, history_buffers, pack, shear_table
 from .record import copy_rows_finite
 from .schemes import REGISTRY as SCHEMES
@@ -175,9 +176,10 @@ def _simulate_once(scenario: Scenario, bond=None, save_every: int | None = None,
     try:
         args = (Model(p, f, tp), FlowTable(st, sv, breaks), HistoryWork(*hist),
                 BondCarry(bint, bsrc, bdst, blogk0, ba, bb, bq, bq_prev), Recording(out, prev, diag))
+        loop = loop_for(*specialisation(f, bint))  # compiled for this case's tether, bond and history only
         t0 = time.perf_counter()
         with np.errstate(all="ignore"):
-            rows, stop = _run(args, diag, t_max, progress)
+            rows, stop = _run(loop, args, diag, t_max, progress)
         wall = time.perf_counter() - t0
         # out of the buffer into one contiguous block, checked finite on the way (one pass)
         recorded = np.empty((N_RECORDED, rows))
@@ -249,9 +251,9 @@ def _scratch(cap: int, shared: bool = True) -> tuple[np.ndarray, bool]:
 PROGRESS_INTERVAL_S = 0.1
 
 
-def _run(args, diag, t_max, progress):
-    """Run the loop; with a progress callback, in a thread (the loop releases the GIL) while this one reports
-    diag[D_T_NOW] / t_max."""
+def _run(run_loop, args, diag, t_max, progress):
+    """Run the loop (a compiled specialisation of engine.loop); with a progress callback, in a thread (the loop
+    releases the GIL) while this one reports diag[D_T_NOW] / t_max."""
     if progress is None:
         return run_loop(*args)
     box = {}
@@ -288,8 +290,11 @@ def _finish_at_stop_height(out, prev, stop_y, bond, bq_prev, diag):
         h = row[_T] - prev[_T]
         if h > 0:
             W = np.zeros((n_states + 1, n_states + 1))
-            row[_SURV] = bond_advance(q, diag[K.D_F_PREV], bond_force_of(row[_TEN]), h, src, dst, log_k0, a,
-                                         bb, n_states, markov, W, np.zeros(src.size))
+            f1, f2 = diag[K.D_F_PREV], bond_force_of(row[_TEN])
+            if markov:  # (the kernel of the bond's kind only, as the loop: the other is not compiled)
+                row[_SURV] = bond_advance_markov(q, f1, f2, h, src, dst, log_k0, a, bb, n_states, W, np.zeros(src.size))
+            else:
+                row[_SURV] = bond_advance_rate_law(q, f1, f2, h, log_k0, a, bb, n_states, np.zeros(src.size))
         else:
             row[_SURV] = prev[_SURV]
     out[:, -1] = row

@@ -3,8 +3,9 @@
 - :func:`row_for_step`: the output row of step n. The stride is chosen from the steps actually run: every step
   is kept until the buffer is full, then every other row is dropped and the stride doubles, so a long time limit
   that the run never reaches changes nothing (the last step is always kept).
-- :func:`bond_step`: the bond's survival carried along every step (exact per-step hazard or matrix exponential,
-  :func:`tetherflow.bonds.bond_advance`), never on thinned samples.
+- :func:`bond_step_rate_law`, :func:`bond_step_markov`: the bond's survival carried along every step (exact
+  per-step hazard or matrix exponential, :func:`tetherflow.bonds.bond_advance`), never on thinned samples; one per
+  bond kind, so that a loop compiles only its case's (:func:`tetherflow.engine.loop.loop_for`).
 - :func:`watch`: the diagnostics of every step: the peak tension (lagged by one step, so that the row
   interpolated to the stop height can stand for the last step), the largest move per step, the largest particle
   Reynolds number and lift-validity ratio (physics.md §6).
@@ -16,8 +17,6 @@ from __future__ import annotations
 import math
 
 from .._codes import (
-    B_HAS,
-    B_MARKOV,
     B_NSTATES,
     D_F_PREV,
     D_MAX_LIFT,
@@ -27,7 +26,7 @@ from .._codes import (
     D_PEAK_TIME,
 )
 from .._jit import jit
-from ..bonds import bond_advance, bond_force_of
+from ..bonds.kernels import bond_advance_markov, bond_advance_rate_law, bond_force_of
 
 
 @jit
@@ -53,23 +52,37 @@ def row_for_step(out, n, save):
 
 
 @jit
-def bond_step(bq, bq_prev, diag, ten_old, ten_new, dt, bint, bsrc, bdst, blogk0, ba, bb, bwork, brow):
-    """Advance the bond over one step (force = tension clipped to [0, 1 N], linear over the step); returns S.
-
-    ``bq_prev`` keeps the state before the step (the exact partial step to the stop height starts from it), and
-    diag[D_F_PREV] the force at its start. Without a bond (bint[B_HAS] == 0) returns 1.
-    """
-    if bint[B_HAS] == 0:
-        return 1.0
+def bond_forces(bq, bq_prev, diag, ten_old, ten_new):
+    """The start of a bond's step (:func:`bond_step_rate_law`, :func:`bond_step_markov`): keeps the state before it in
+    ``bq_prev`` (the exact partial step to the stop height starts from it) and the force at its start in
+    diag[D_F_PREV]; returns the forces on the bond (N) at the start and the end of the step (the tensions clipped to
+    [0, 1 N], :func:`tetherflow.bonds.kernels.bond_force_of`)."""
     for i in range(bq.shape[0]):
         bq_prev[i] = bq[i]
     f1 = bond_force_of(ten_old)
     f2 = bond_force_of(ten_new)
     diag[D_F_PREV] = f1
+    return f1, f2
+
+
+@jit
+def bond_step_rate_law(bq, bq_prev, diag, ten_old, ten_new, dt, bint, bsrc, bdst, blogk0, ba, bb, bwork, brow):
+    """Advance a single-state bond (a rate law: the exact hazard) over one step (force = tension clipped to [0, 1 N],
+    linear over the step); returns S. (:func:`bond_step_markov`'s arguments, so that the loop calls either alike.)"""
+    f1, f2 = bond_forces(bq, bq_prev, diag, ten_old, ten_new)
     if not (math.isfinite(f1) and math.isfinite(f2)):
         return math.nan
-    return bond_advance(bq, f1, f2, dt, bsrc, bdst, blogk0, ba, bb, bint[B_NSTATES], bint[B_MARKOV] != 0, bwork,
-                        brow)
+    return bond_advance_rate_law(bq, f1, f2, dt, blogk0, ba, bb, bint[B_NSTATES], brow)
+
+
+@jit
+def bond_step_markov(bq, bq_prev, diag, ten_old, ten_new, dt, bint, bsrc, bdst, blogk0, ba, bb, bwork, brow):
+    """Advance a Markov bond (the exact matrix exponential) over one step (force = tension clipped to [0, 1 N],
+    linear over the step); returns S."""
+    f1, f2 = bond_forces(bq, bq_prev, diag, ten_old, ten_new)
+    if not (math.isfinite(f1) and math.isfinite(f2)):
+        return math.nan
+    return bond_advance_markov(bq, f1, f2, dt, bsrc, bdst, blogk0, ba, bb, bint[B_NSTATES], bwork, brow)
 
 
 @jit
