@@ -6,6 +6,7 @@ a shared machine), with the medians of the commands' own times:
 
     --version                 tetherflow --version
     run <template>            tetherflow run of the `tetherflow init` template (a stiff tether, constant flow)
+    run <helix template>      tetherflow run of the `tetherflow init --tether helix` template (a type 1 pilus)
     info                      tetherflow info of that run's file
     plot                      tetherflow plot of that run's file (PNG)
     table 1                   tetherflow table 1
@@ -14,9 +15,11 @@ a shared machine), with the medians of the commands' own times:
 With a warm cache (the compiled kernels and pint's unit cache are there: one unpaired run of each command first),
 and with ``--fresh`` also with a fresh cache: every timed command then starts with an empty cache folder
 (NUMBA_CACHE_DIR and XDG_CACHE_HOME point to a new empty folder; the 2nd many-bond run reuses the folder its 1st
-run just filled), as after an install. A fresh run compiles for 20-60 s of CPU, so ``--fresh`` takes minutes.
+run just filled), as after an install: the rows then give the first run's wall and CPU seconds (the compile
+and the run; the CPU of the process and its children). A fresh run compiles the stepping loop of its case only
+(engine.loop's specialisations), 5-15 s of CPU on this machine, so ``--fresh`` takes minutes.
 
-    python benchmarks/cli.py [-n 5] [--fresh] [--fresh-n 1] [--only version run info] [--json]
+    python benchmarks/cli.py [-n 5] [--fresh] [--fresh-n 1] [--only version run helix info] [--json]
 
 Targets (issue 21): --version <= 1.5x, warm run <= 5x, info <= 4x; the first table 1 with a fresh cache <= 10 s.
 The commands run the ``tetherflow`` script beside this interpreter (the ``PYTHONPATH`` given is passed on, so
@@ -38,6 +41,8 @@ import time
 from pathlib import Path
 
 TARGETS = {"--version": 1.5, "run <template>": 5.0, "info": 4.0}
+#: Targets of a fresh cache, seconds of wall time on 2 cores (issue 21).
+FRESH_TARGETS = {"table 1": 10.0}
 
 
 def _script() -> str:
@@ -66,6 +71,7 @@ def _commands(tf: str) -> dict:
     return {
         "--version": [[tf, "--version"]],
         "run <template>": [[tf, "run", "t.toml", "-o", "t.nc"]],
+        "run <helix template>": [[tf, "run", "h.toml", "-o", "h.nc"]],
         "info": [[tf, "info", "t.nc"]],
         "plot": [[tf, "plot", "t.nc", "-o", "t.png"]],
         "table 1": [[tf, "table", "1"]],
@@ -108,7 +114,8 @@ def measure(names, n: int, fresh: bool, work: Path, base_env: dict) -> dict:
 
 def prepare(work: Path, env: dict):
     tf = _script()
-    for args in (["init", "t.toml"], ["init", "--adhesion", "rolling.toml"], ["run", "t.toml", "-o", "t.nc"]):
+    for args in (["init", "t.toml"], ["init", "--tether", "helix", "h.toml"], ["init", "--adhesion", "rolling.toml"],
+                 ["run", "t.toml", "-o", "t.nc"]):
         r = subprocess.run([tf, *args, "--force"] if args[0] == "init" else [tf, *args], cwd=work, env=env,
                            capture_output=True, text=True)
         if r.returncode != 0:
@@ -120,13 +127,14 @@ def main():
     ap.add_argument("-n", type=int, default=5, help="paired runs per command, warm cache (default 5)")
     ap.add_argument("--fresh", action="store_true", help="also time with a fresh cache (minutes)")
     ap.add_argument("--fresh-n", type=int, default=1, help="paired runs per command, fresh cache (default 1)")
-    ap.add_argument("--only", nargs="+", choices=["version", "run", "info", "plot", "table", "many-bond"],
+    ap.add_argument("--only", nargs="+", choices=["version", "run", "helix", "info", "plot", "table", "many-bond"],
                     help="only these commands")
     ap.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     args = ap.parse_args()
     names = list(_commands("tetherflow"))
     if args.only:
-        key = {"version": "--version", "run": "run <template>", "info": "info", "plot": "plot", "table": "table 1"}
+        key = {"version": "--version", "run": "run <template>", "helix": "run <helix template>", "info": "info",
+               "plot": "plot", "table": "table 1"}
         names = [n for n in names if any((key.get(o) == n) or (o == "many-bond" and n.startswith("many-bond"))
                                          for o in args.only)]
     env = dict(os.environ)
@@ -142,19 +150,21 @@ def main():
         return
     print(f"tetherflow commands as ratios to `python -c \"import numpy\"` (paired runs A B A B, median of the ratios; "
           f"{_script()})")
-    head = f"{'command':<22} {'warm x numpy':>13} {'(min-max)':>12} {'cpu x':>7} {'wall s':>7}"
+    head = f"{'command':<22} {'warm x numpy':>13} {'(min-max)':>12} {'cpu x':>7} {'wall s':>7} {'cpu s':>6}"
     if args.fresh:
         head += f"   {'fresh x numpy':>13} {'cpu x':>7} {'wall s':>7} {'cpu s':>7}"
     print(head + f"   {'target':>6}")
     for name in names:
         w = out["warm"][name]
         line = (f"{name:<22} {w['ratio']:13.2f} {w['ratio_min']:5.2f}-{w['ratio_max']:<6.2f} {w['cpu_ratio']:7.2f} "
-                f"{w['wall_s']:7.2f}")
+                f"{w['wall_s']:7.2f} {w['cpu_s']:6.2f}")
         if args.fresh:
             f = out["fresh"][name]
             line += f"   {f['ratio']:13.2f} {f['cpu_ratio']:7.2f} {f['wall_s']:7.1f} {f['cpu_s']:7.1f}"
         target = TARGETS.get(name)
-        print(line + (f"   {'<= ' + format(target, 'g') + 'x':>6}" if target else ""))
+        fresh_target = FRESH_TARGETS.get(name) if args.fresh else None
+        mark = (f"<= {target:g}x" if target else "") + (f" fresh <= {fresh_target:g} s" if fresh_target else "")
+        print(line + (f"   {mark:>6}" if mark else ""))
     print(f"(warm: {args.n} pairs per command after one unpaired run; fresh: {args.fresh_n} pair(s), each with an "
           "empty cache folder)" if args.fresh else f"(warm: {args.n} pairs per command after one unpaired run)")
 

@@ -113,8 +113,10 @@ else:
             _numba_config.CACHE_DIR = old
 
     def jit(func=None, **kwargs):
-        """``numba.njit`` with ``cache=True`` and ``error_model='numpy'`` (IEEE results, no exceptions on /0)."""
-        opts = {"cache": True, "error_model": "numpy"}
+        """``numba.njit`` with ``cache=True``, ``error_model='numpy'`` (IEEE results, no exceptions on /0) and
+        ``no_cfunc_wrapper=True`` (the C-callable wrapper serves only first-class function values, which no kernel
+        uses; without it a kernel compiles ~20 % faster)."""
+        opts = {"cache": True, "error_model": "numpy", "no_cfunc_wrapper": True}
         opts.update(kwargs)
         if func is None:
             return lambda f: _compile(f, opts)

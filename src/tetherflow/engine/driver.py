@@ -28,7 +28,7 @@ from .schemes import REGISTRY as SCHEMES
 from .timescales import check_cost, cost, natural_time_s, time_scales, time_step
 from .validity import invalid_reasons, validity_warnings
 
-__all__ = ["richardson", "simulate"]
+__all__ = ["richardson", "simulate", "specialisation_of"]
 
 #: Rows of the loop's output buffer (tetherflow.columns.RECORDED).
 N_RECORDED = len(RECORDED)
@@ -36,6 +36,13 @@ N_RECORDED = len(RECORDED)
 _T, _Y, _TEN, _SURV = (NAMES.index(n) for n in ("t", "y", "tension", "survival"))
 #: Which columns of a trajectory (with, and without a bond) are derived after the run.
 _DERIVED = {b: np.array([c.derive is not None for c in columns(b)]) for b in (False, True)}
+
+
+def specialisation_of(scenario: Scenario, bond=None) -> tuple:
+    """The loop specialisation (:func:`tetherflow.engine.loop.specialisation`: tether kind, bond kind, history mode,
+    adaptive steps) that a run of ``scenario`` with ``bond`` compiles and runs."""
+    _, f, _ = pack(scenario, 1.0, 1.0)
+    return specialisation(f, bond_arrays(bond)[0])
 
 
 def _derived_finite(out, with_bond: bool) -> bool:

@@ -23,11 +23,12 @@ The history modes are advanced, the bond carried, the peak and the diagnostics a
 every accepted step, whatever is kept (physics.md §5, §6).
 
 The loop's body is written once, in :func:`_specialise`, and compiled per *specialisation*: a tether kind, a bond
-kind (none, rate law, Markov) and a history mode (exponential modes at first or second order, the exact L1 sums)
-(:data:`SPECIALISATIONS`; :func:`specialisation` reads a case's from its packed switches, :func:`loop_for` gives
-its compiled loop). They are constants of the closure, so numba prunes the branches on them before it types the
-body, and a case compiles only the kernels it can reach (numba types, and so compiles, every call it sees). Each
-specialisation is cached on disk on its own (numba keys a closure's cache entry by its cell values).
+kind (none, rate law, Markov), a history mode (exponential modes at first or second order, the exact L1 sums) and
+the step control (uniform or adaptive); :data:`SPECIALISATIONS` lists them, :func:`specialisation` reads a case's
+from its packed switches and :func:`loop_for` gives its compiled loop. They are constants of the closure, so
+numba prunes the branches on them before it types the body, and a case compiles only the kernels it can reach
+(numba types, and so compiles, every call it sees: one loop for every case cost ~35 s of CPU on a first run).
+Each specialisation is cached on disk on its own (numba keys a closure's cache entry by its cell values).
 """
 
 from __future__ import annotations
@@ -114,15 +115,17 @@ BOND_NONE, BOND_RATE_LAW, BOND_MARKOV = 0, 1, 2
 #: (bdf2, bdf2x), or the exact L1 sums (``numerics.history = "l1"``). (Without the Basset force the history is not
 #: evaluated; the case's mode is kept, so a run with and without it share one loop, as Tables 1 and 2 run them.)
 HISTORY_EXP1, HISTORY_EXP2, HISTORY_EXACT = 0, 1, 2
-#: Every specialisation (tether kind, bond kind, history mode) a case can need: what ``tetherflow warmup`` compiles.
-SPECIALISATIONS = tuple(itertools.product((KIND_STIFF, KIND_HOOKEAN, KIND_HELIX, KIND_FREE),
-                                          (BOND_NONE, BOND_RATE_LAW, BOND_MARKOV),
-                                          (HISTORY_EXP1, HISTORY_EXP2, HISTORY_EXACT)))
+#: Every specialisation (tether kind, bond kind, history mode, adaptive steps) a case can need, what ``tetherflow
+#: warmup`` compiles (the exact sums need uniform steps: numerics.history = "l1" is refused with adaptive = true).
+SPECIALISATIONS = tuple(key for key in itertools.product((KIND_STIFF, KIND_HOOKEAN, KIND_HELIX, KIND_FREE),
+                                                          (BOND_NONE, BOND_RATE_LAW, BOND_MARKOV),
+                                                          (HISTORY_EXP1, HISTORY_EXP2, HISTORY_EXACT), (False, True))
+                        if not (key[2] == HISTORY_EXACT and key[3]))
 
 
-def specialisation(flags, bint) -> tuple[int, int, int]:
-    """(tether kind, bond kind, history mode) of a case from its packed switches (``flags``, engine.packing.pack)
-    and its bond's integer descriptor (``bint``, engine.packing.bond_arrays)."""
+def specialisation(flags, bint) -> tuple[int, int, int, bool]:
+    """(tether kind, bond kind, history mode, adaptive steps) of a case from its packed switches (``flags``,
+    engine.packing.pack) and its bond's integer descriptor (``bint``, engine.packing.bond_arrays)."""
     if bint[B_HAS] == 0:
         bond = BOND_NONE
     else:
@@ -131,16 +134,17 @@ def specialisation(flags, bint) -> tuple[int, int, int]:
         history = HISTORY_EXACT
     else:
         history = HISTORY_EXP1 if flags[F_ORDER] < 2 else HISTORY_EXP2
-    return int(flags[F_KIND]), bond, history
+    return int(flags[F_KIND]), bond, history, bool(flags[F_ADAPTIVE] != 0)
 
 
 @functools.cache
-def loop_for(kind: int, bond: int, history: int):
+def loop_for(kind: int, bond: int, history: int, adaptive: bool):
     """The loop compiled for one specialisation (:data:`SPECIALISATIONS`): a numba dispatcher, made once per process,
     compiled at its first call (or loaded from the disk cache)."""
-    if (kind, bond, history) not in SPECIALISATIONS:
-        raise ValueError(f"no loop specialisation {(kind, bond, history)!r}")
-    return _specialise(kind, bond, history)
+    key = (kind, bond, history, adaptive)
+    if key not in SPECIALISATIONS:
+        raise ValueError(f"no loop specialisation {key!r}")
+    return _specialise(*key)
 
 
 def run_loop(model, flow, history, bond, recording):
@@ -149,8 +153,8 @@ def run_loop(model, flow, history, bond, recording):
     return loop_for(*specialisation(model.flags, bond.ints))(model, flow, history, bond, recording)
 
 
-def _specialise(KIND, BOND, HISTORY):
-    """The loop compiled for one tether kind, bond kind and history mode (see :func:`loop_for`)."""
+def _specialise(KIND, BOND, HISTORY, ADAPTIVE):
+    """The loop compiled for one tether kind, bond kind, history mode and step control (see :func:`loop_for`)."""
 
     @jit(nogil=True)
     def run_loop(model, flow, history, bond, recording):
@@ -175,8 +179,8 @@ def _specialise(KIND, BOND, HISTORY):
         kind = KIND
         bond_kind = BOND
         hist = HISTORY
+        adaptive = ADAPTIVE
         order = flags[F_ORDER]  # the scheme's (schemes.Scheme.pack): its BDF order and local extrapolation
-        adaptive = flags[F_ADAPTIVE] != 0
         local_x = p[P_LOCAL_X]
         if not adaptive:
             local_x = 0.0
@@ -386,7 +390,7 @@ def _specialise(KIND, BOND, HISTORY):
                 landed = False
             # -- bdf2x: local extrapolation (the accepted BDF2 values less Milne's estimate of their local error, so
             # that the step is third order; the error test above still controls the second-order error)
-            if local_x > 0.0 and ord_eff == order and n_since_restart >= order + 1:
+            if adaptive and local_x > 0.0 and ord_eff == order and n_since_restart >= order + 1:
                 w = extrapolation_weights(order, t_new, mt[0], mt[1], mt[2])
                 for i in range(N_G):
                     pg = predicted(w, mg[0, i], mg[1, i], mg[2, i])
