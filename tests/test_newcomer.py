@@ -154,7 +154,9 @@ def test_numba_compiling_a_tetherflow_kernel_logs_the_note_once(fresh_compile_st
     notes = [r for r in caplog.records if r.name == "tetherflow.jit"]
     assert len(notes) == 1 and notes[0].levelno == logging.WARNING
     assert "compiling tetherflow's numba kernels" in notes[0].getMessage()
-    assert "20-60 s" in notes[0].getMessage() and "tetherflow" in _jit.compile_note()
+    from tetherflow._cache import FIRST_COMPILE_S
+
+    assert f"~{FIRST_COMPILE_S:g} s" in notes[0].getMessage() and "tetherflow" in _jit.compile_note()
     assert seen == [True] and not _jit.compiling()
 
 

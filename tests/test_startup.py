@@ -230,7 +230,10 @@ def test_compile_note_before_the_engine_loads_on_an_empty_cache(tmp_path):
     seen = _notes("table", tmp_path)
     assert len(seen) == 1, seen
     msg, module_loaded, numba_loaded = seen[0]
-    assert "compiling tetherflow's numba kernels" in msg and str(tmp_path) in msg and "20-60 s" in msg
+    assert "compiling tetherflow's numba kernels" in msg and str(tmp_path) in msg
+    from tetherflow._cache import FIRST_COMPILE_S
+
+    assert f"~{FIRST_COMPILE_S:g} s" in msg  # the estimate (its number lives in _cache)
     assert not module_loaded and not numba_loaded
     folder = Path(msg.split("cached in ", 1)[1].split(" and later", 1)[0])
     folder.mkdir(parents=True, exist_ok=True)

@@ -56,15 +56,21 @@ def cache_dir() -> str:
     return str(base / "tetherflow" / f"numba-{tag}")
 
 
+#: What a first run compiles costs, s of CPU on a 2-core machine (the first ``tetherflow table 1`` with a fresh cache:
+#: the loop of its case and the kernels it reaches, benchmarks/cli.py --fresh); a case of another kind (tether, bond,
+#: history, step control) later compiles its own loop, a few seconds.
+FIRST_COMPILE_S = 10
+
+
 def compile_note() -> str:
     """The message logged when compiling starts: what happens, for how long, where the result is kept."""
     where = cache_dir()
     home = str(Path.home())
     if where.startswith(home + os.sep):
         where = "~" + where[len(home):]
-    return (f"compiling tetherflow's numba kernels: the first run after an install or an upgrade takes 20-60 s; "
-            f"the compiled code is then cached in {where} and later runs start in about a second "
-            f"(tetherflow warmup compiles every kernel at once)")
+    return (f"compiling tetherflow's numba kernels for this kind of run, once: ~{FIRST_COMPILE_S:g} s (a run of "
+            f"another kind compiles its own part later, a few seconds); the compiled code is then cached in {where} "
+            f"and later runs start in about a second (tetherflow warmup compiles every kernel at once)")
 
 
 def note_wanted() -> bool:

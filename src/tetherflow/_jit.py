@@ -12,7 +12,9 @@ version (:func:`tetherflow._cache.cache_dir`): ``$NUMBA_CACHE_DIR/tetherflow-<ha
 ``$XDG_CACHE_HOME/tetherflow/numba-<hash>`` (``~/.cache`` by default). Any change to the package starts a fresh
 cache; old folders can be deleted freely. ``tetherflow warmup`` fills it ahead of the first real run.
 
-Compiling takes 20-60 s, so it is announced: the moment numba starts compiling a tetherflow kernel (its compiled
+A run compiles only what its case needs (the stepping loop is compiled per specialisation:
+:mod:`tetherflow.engine.loop`), about :data:`tetherflow._cache.FIRST_COMPILE_S` s for a first run, so it is
+announced: the moment numba starts compiling a tetherflow kernel (its compiled
 code is missing from, or stale in, that cache), the logger ``tetherflow.jit`` emits one WARNING-level message per
 process (shown on stderr by Python's last-resort handler, so in a script or a notebook too; the command line
 shows it above its progress bar; ``logging.getLogger("tetherflow").setLevel(logging.ERROR)`` or
