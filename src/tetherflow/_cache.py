@@ -59,7 +59,7 @@ def cache_dir() -> str:
 #: What a first run compiles costs, s of CPU on a 2-core machine (the first ``tetherflow table 1`` with a fresh cache:
 #: the loop of its case and the kernels it reaches, benchmarks/cli.py --fresh); a case of another kind (tether, bond,
 #: history, step control) later compiles its own loop, a few seconds.
-FIRST_COMPILE_S = 10
+FIRST_COMPILE_S = 15
 
 
 def compile_note() -> str:
