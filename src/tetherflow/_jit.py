@@ -12,7 +12,9 @@ version (:func:`tetherflow._cache.cache_dir`): ``$NUMBA_CACHE_DIR/tetherflow-<ha
 ``$XDG_CACHE_HOME/tetherflow/numba-<hash>`` (``~/.cache`` by default). Any change to the package starts a fresh
 cache; old folders can be deleted freely. ``tetherflow warmup`` fills it ahead of the first real run.
 
-Compiling takes 20-60 s, so it is announced: the moment numba starts compiling a tetherflow kernel (its compiled
+A run compiles only what its case needs (the stepping loop is compiled per specialisation:
+:mod:`tetherflow.engine.loop`), about :data:`tetherflow._cache.FIRST_COMPILE_S` s for a first run, so it is
+announced: the moment numba starts compiling a tetherflow kernel (its compiled
 code is missing from, or stale in, that cache), the logger ``tetherflow.jit`` emits one WARNING-level message per
 process (shown on stderr by Python's last-resort handler, so in a script or a notebook too; the command line
 shows it above its progress bar; ``logging.getLogger("tetherflow").setLevel(logging.ERROR)`` or
@@ -113,8 +115,10 @@ else:
             _numba_config.CACHE_DIR = old
 
     def jit(func=None, **kwargs):
-        """``numba.njit`` with ``cache=True`` and ``error_model='numpy'`` (IEEE results, no exceptions on /0)."""
-        opts = {"cache": True, "error_model": "numpy"}
+        """``numba.njit`` with ``cache=True``, ``error_model='numpy'`` (IEEE results, no exceptions on /0) and
+        ``no_cfunc_wrapper=True`` (the C-callable wrapper serves only first-class function values, which no kernel
+        uses; without it a kernel compiles ~20 % faster)."""
+        opts = {"cache": True, "error_model": "numpy", "no_cfunc_wrapper": True}
         opts.update(kwargs)
         if func is None:
             return lambda f: _compile(f, opts)
