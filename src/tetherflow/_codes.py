@@ -19,7 +19,8 @@ P_HMAX = 13  # adaptive: largest step, s
 P_NMAX = 14  # adaptive: largest number of steps (numerics.max_steps)
 P_ATOL_V = 15  # adaptive: absolute tolerance on the velocity, m/s
 P_LOCAL_X = 16  # the scheme's local extrapolation: the fraction of Milne's estimate taken off a step (0: none)
-N_PARAMS = 17
+P_KBT = 17  # thermal motion (forces.brownian): k_B T of the fluid, J (0 when off)
+N_PARAMS = 18
 
 # --- integer flag vector ----------------------------------------------------------------------------------------
 F_PAR = 0
@@ -39,9 +40,14 @@ F_ORDER = 13  # the scheme's BDF order (engine.schemes: Scheme.pack)
 F_ADAPTIVE = 14  # 0 uniform step, 1 error-controlled step
 F_KIND = 15  # the tether kind (KIND_*)
 F_NBREAK = 16  # number of breakpoints of S(t) the step lands on
-N_FLAGS = 17
+F_BROWN = 17  # thermal motion: 0 off, else 1 + the drift mode (tetherflow.brownian.DRIFT_*)
+F_SEED = 18  # thermal motion: the splitmix64 state the run starts from (an int64 holding the uint64's bits)
+N_FLAGS = 19
 
 # --- model choices (the strings are in scenario.MODEL_CHOICES) ----------------------------------------------------
+DRIFT_ITO = 0  # forces.brownian_drift: the analytic Ito drift k_BT div M (tetherflow.brownian)
+DRIFT_RFD = 1  # random finite differences (Delong et al. 2014)
+DRIFT_NONE = 2  # no drift (wrong near the wall: for the validation tests)
 PAR_GCB_2H = 0
 PAR_GCB = 1
 PAR_GCB_SPLIT = 2

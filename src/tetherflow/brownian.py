@@ -44,7 +44,7 @@ import math
 
 import numpy as np
 
-from ._codes import NORMAL_BRENNER, NORMAL_SCHAFFER
+from ._codes import DRIFT_ITO, DRIFT_NONE, DRIFT_RFD, NORMAL_BRENNER, NORMAL_SCHAFFER
 from ._jit import jit
 from .adhesion.kinetics import rng_uniform
 from .hydro.resistance import (
@@ -85,9 +85,7 @@ __all__ = [
 NORMAL_FIT = 2
 #: Drift modes: the analytic Ito drift k_BT div M (the engines' choice), random finite differences, none (wrong:
 #: for the validation tests that show the drift is needed).
-DRIFT_ITO = 0
-DRIFT_RFD = 1
-DRIFT_NONE = 2
+#: (The codes live in tetherflow._codes, beside the other model choices: forces.brownian_drift.)
 DRIFT_MODES = {"ito": DRIFT_ITO, "rfd": DRIFT_RFD, "none": DRIFT_NONE}
 #: Default displacement of the random finite difference, in sphere radii (Sprinkle et al. 2017 use 1e-3 to 1e-6 of
 #: the particle size; the truncation error is O(delta^2) relative, round-off O(1e-16 / delta)).

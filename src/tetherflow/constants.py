@@ -15,6 +15,13 @@ BOLTZMANN_J_K = 1.380649e-23
 #: Default thermal energy k_B T, J (4.11 pN nm; physics.md §5).
 KBT_DEFAULT_J = 4.11e-21
 
+#: Default temperature of the fluid for thermal motion (``fluid.temperature``, forces.brownian), K: 37 degC, the
+#: body temperature at which the bacterial adhesion experiments of physics.md §11 are run. The thermal energy of
+#: the sphere's Brownian motion is k_B times it, whatever the bond's own k_BT (a parameter of its force law).
+TEMPERATURE_DEFAULT_K = 310.0
+#: Valid range of ``fluid.temperature``, K (a liquid: from supercooled to superheated water, generously).
+TEMPERATURE_RANGE_K = (200.0, 500.0)
+
 #: Default fluid density, kg/m^3 (water; physics.md §3.5 [inferred from Table 1's buoyancy column]).
 FLUID_DENSITY_KG_M3 = 1000.0
 

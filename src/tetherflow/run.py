@@ -333,8 +333,8 @@ class Run:
                 "fluid_viscosity_pa_s": sc.fluid.viscosity_pa_s,
                 "tether": sc.tether.to_dict(),
                 "flow": {"shear_rate_1_s": fl.shear_rate_1_s, "times_s": fl.times_s, "rates_1_s": fl.rates_1_s},
-                "forces": dataclasses.asdict(sc.forces),
-                "numerics": dataclasses.asdict(sc.numerics),
+                "forces": sc.to_dict()["forces"],  # (thermal-motion keys only when it is on: scenario.THERMAL_FIELDS)
+                "numerics": sc.to_dict()["numerics"],
                 "stop_height_m": sc.stop_height_m,
             },
         }

@@ -28,7 +28,13 @@ from .units import as_si, friendly_keywords, quantity_arg
 from .validation import ParameterError, check_choice, check_int, check_real
 
 #: Force-model switches that a variant can turn off (physics.md §3.5).
-SWITCHES = ("parallel", "normal", "lift", "buoyancy", "basset", "inertia", "added_mass")
+SWITCHES = ("parallel", "normal", "lift", "buoyancy", "basset", "inertia", "added_mass", "brownian")
+
+#: The thermal-motion parameters (physics.md §11) as (dataclass, field, default): recorded by
+#: :meth:`Scenario.to_dict` only when thermal motion is on or they differ from their defaults, so that the record
+#: of a run without it is what it was before thermal motion existed.
+THERMAL_FIELDS = (("forces", "brownian", False), ("forces", "brownian_drift", "ito"),
+                  ("fluid", "temperature_k", C.TEMPERATURE_DEFAULT_K), ("numerics", "seed", 0))
 
 #: The model variants of the paper's Tables 1-2 and Figures 2-4, in the paper's order.
 VARIANTS = ("full", "no_inertia", "no_basset", "no_buoyancy", "no_lift", "no_parallel", "no_normal", "stokes")
@@ -58,6 +64,14 @@ MODEL_CHOICES = {
         "exp": (K.HIST_EXP, "the newest interval exact, the older ones through ~35 exponential modes (fast)"),
         "l1": (K.HIST_EXACT, "exact product integration over every interval, O(N) a step: the reference"),
     },
+    "brownian_drift": {
+        "ito": (K.DRIFT_ITO, "the analytic Ito drift k_BT div M from the slopes of the wall factors (the default: "
+                "exact, no extra random numbers)"),
+        "rfd": (K.DRIFT_RFD, "random finite differences of the mobility (Delong et al. 2014): the same drift in the "
+                "mean, no derivative needed"),
+        "none": (K.DRIFT_NONE, "no drift: WRONG near the wall (the height distribution is biased); for the "
+                 "validation tests that show the term is needed"),
+    },
     "scheme": {
         "bdf2": (K.SCHEME_BDF2, "second order: BDF2, extrapolated geometry, quadratic-interpolant history"),
         "bdf2x": (K.SCHEME_BDF2X, "adaptive, history-free: BDF2 with local extrapolation by its error estimate "
@@ -72,6 +86,7 @@ BASSET_INTEGRANDS = tuple(MODEL_CHOICES["basset_integrand"])
 BASSET_WALLS = tuple(MODEL_CHOICES["basset_wall"])
 HISTORY_METHODS = tuple(MODEL_CHOICES["history"])
 SCHEMES = tuple(MODEL_CHOICES["scheme"])
+BROWNIAN_DRIFTS = tuple(MODEL_CHOICES["brownian_drift"])
 
 
 def model_code(option: str, choice: str) -> int:
@@ -79,14 +94,22 @@ def model_code(option: str, choice: str) -> int:
     return MODEL_CHOICES[option][choice][0]
 
 
-@friendly_keywords({"density": ("density_kg_m3", "density"), "viscosity": ("viscosity_pa_s", "viscosity")},
-                   "fluid.")
+@friendly_keywords({"density": ("density_kg_m3", "density"), "viscosity": ("viscosity_pa_s", "viscosity"),
+                    "temperature": ("temperature_k", "temperature")}, "fluid.")
 @dataclass(frozen=True)
 class Fluid:
-    """The fluid: density (kg/m^3) and dynamic viscosity (Pa s). Defaults: water at ~20 C (physics.md §3.5)."""
+    """The fluid: density (kg/m^3) and dynamic viscosity (Pa s). Defaults: water at ~20 C (physics.md §3.5).
+
+    ``temperature_k`` (K; the file's ``fluid.temperature``, e.g. ``"37 degC"``): the temperature of the sphere's
+    thermal motion (``forces.brownian``, physics.md §11), k_BT = k_B T; default
+    :data:`~tetherflow.constants.TEMPERATURE_DEFAULT_K` (310 K). One rule: it is the fluid's, not the bond's
+    ``kbt_j`` (that is a parameter of the bond's force law and keeps its own value). The viscosity is not changed
+    with it: give the viscosity at that temperature.
+    """
 
     density_kg_m3: float = C.FLUID_DENSITY_KG_M3
     viscosity_pa_s: float = C.VISCOSITY_PA_S
+    temperature_k: float = C.TEMPERATURE_DEFAULT_K
 
     def __post_init__(self):
         lo, hi = C.DENSITY_RANGE_KG_M3
@@ -97,6 +120,14 @@ class Fluid:
         eta = as_si("fluid.viscosity_pa_s", self.viscosity_pa_s, "viscosity")
         object.__setattr__(self, "viscosity_pa_s", check_real("fluid.viscosity_pa_s", eta, ge=lo, le=hi,
                                                               unit="Pa s"))
+        lo, hi = C.TEMPERATURE_RANGE_K
+        tk = as_si("fluid.temperature_k", self.temperature_k, "temperature")
+        object.__setattr__(self, "temperature_k", check_real("fluid.temperature_k", tk, ge=lo, le=hi, unit="K"))
+
+    @property
+    def kbt_j(self) -> float:
+        """k_B T of the fluid's thermal motion, J (physics.md §11)."""
+        return C.BOLTZMANN_J_K * self.temperature_k
 
     @property
     def kinematic_viscosity_m2_s(self) -> float:
@@ -227,7 +258,17 @@ class ChamberFlow(Flow):
 
 @dataclass(frozen=True)
 class ForceModel:
-    """Which fluid forces act and which formula each uses (physics.md §3). All switches on = *full*."""
+    """Which fluid forces act and which formula each uses (physics.md §3). All switches on = *full*, except
+    ``brownian``, which is off by default.
+
+    ``brownian``: thermal motion of the sphere (physics.md §11): random displacements with covariance
+    2 k_BT M dt from the wall-corrected mobility M the drag uses, plus the drift k_BT div M
+    (:mod:`tetherflow.engine.thermal`); k_BT from ``fluid.temperature``, the noise from ``numerics.seed``. It needs
+    an overdamped first-order step: ``basset``, ``inertia`` (and so ``added_mass``) off, uniform steps with
+    ``numerics.scheme = "euler"`` (the Basset force and inertia make the thermal noise coloured, physics.md §11).
+    ``brownian_drift``: "ito" (the default: the exact analytic drift, no extra random numbers), "rfd" (random
+    finite differences) or "none" (wrong near the wall; for the validation tests).
+    """
 
     parallel: bool = True
     normal: bool = True
@@ -240,6 +281,8 @@ class ForceModel:
     normal_model: str = "schaffer"
     basset_integrand: str = "body"
     basset_wall: str = "k_perp_1.5"
+    brownian: bool = False
+    brownian_drift: str = "ito"
 
     def __post_init__(self):
         for s in SWITCHES:
@@ -250,6 +293,7 @@ class ForceModel:
         check_choice("forces.normal_model", self.normal_model, NORMAL_MODELS)
         check_choice("forces.basset_integrand", self.basset_integrand, BASSET_INTEGRANDS)
         check_choice("forces.basset_wall", self.basset_wall, BASSET_WALLS)
+        check_choice("forces.brownian_drift", self.brownian_drift, BROWNIAN_DRIFTS)
 
     def variant(self, name: str) -> ForceModel:
         """The model with one component switched off (``no_<switch>``), all off (``stokes``) or as is (``full``).
@@ -325,6 +369,8 @@ class Numerics:
     max_steps, max_l1_steps: cost limits, checked before any work: a uniform run that could take more steps (time
     limit over step) is refused with a message saying how to raise them (L1's O(N^2) cost has its own, lower
     limit); an adaptive run stops there and is marked invalid.
+    seed: the seed of the thermal noise (``forces.brownian``; an integer >= 0, default 0): the same seed gives the
+    same numbers, bit for bit (splitmix64 from numpy's SeedSequence, :mod:`tetherflow.engine.thermal`).
     """
 
     steps_per_shear_time: int = C.STEPS_PER_SHEAR_TIME
@@ -344,6 +390,7 @@ class Numerics:
     dt_s: float | None = None
     stop_height_radii: float = C.STOP_HEIGHT_RADII
     stop_height_m: float | None = None
+    seed: int = 0
 
     def __post_init__(self):
         object.__setattr__(
@@ -383,6 +430,7 @@ class Numerics:
         object.__setattr__(self, "stop_height_radii", check_real("numerics.stop_height_radii",
                                                                  self.stop_height_radii, ge=lo, le=hi))
         object.__setattr__(self, "max_steps", check_int("numerics.max_steps", self.max_steps, ge=1, le=10**15))
+        object.__setattr__(self, "seed", check_int("numerics.seed", self.seed, ge=0, le=2**63 - 1))
         object.__setattr__(self, "max_l1_steps", check_int("numerics.max_l1_steps", self.max_l1_steps, ge=1,
                                                            le=10**9))
         if self.adaptive and self.history == "l1":
@@ -431,6 +479,8 @@ class Scenario:
         if num.scheme == "bdf2x" and self.forces.basset:
             raise ParameterError("numerics.scheme = 'bdf2x' is for the history-free model: use forces.basset = "
                                  "false, or scheme = 'bdf2'")
+        if self.forces.brownian:
+            check_thermal(self.forces, num, self.preset)
         stop = self.stop_height_m
         if num.stop_height_m is not None:
             lo = C.STOP_HEIGHT_RANGE_RADII[0]
@@ -502,6 +552,9 @@ class Scenario:
             "forces": dataclasses.asdict(self.forces),
             "numerics": dataclasses.asdict(self.numerics),
         }
+        for table, name, default in THERMAL_FIELDS:  # (see THERMAL_FIELDS: absent means thermal motion off)
+            if not self.forces.brownian and d[table][name] == default:
+                del d[table][name]
         return d
 
     def used_dict(self) -> dict:
@@ -536,6 +589,29 @@ class Scenario:
             preset=d.get("preset", "custom"),
             gravity_m_s2=d.get("gravity_m_s2", C.GRAVITY_M_S2),
         )
+
+
+def check_thermal(forces: ForceModel, numerics: Numerics, preset: str = "custom") -> None:
+    """Refuse, with one line naming the keys, thermal motion with what it cannot go with (physics.md §11): the
+    Basset force or inertia (the noise of an unsteady Stokes particle is coloured: its autocorrelation is k_BT times
+    the memory kernel, so white noise added to a Basset or inertial step is wrong), adaptive steps (the error
+    controller is for smooth paths) and a scheme other than the first-order one (BDF2's two-step rule filters white
+    noise: its one-step variance is half of 2 D dt)."""
+    on = [s for s in ("basset", "inertia") if getattr(forces, s)]
+    if on:
+        keys = " and ".join(f"forces.{s} = false" for s in on)
+        where = f" (preset {preset!r} has {' and '.join(on)} on)" if preset != "custom" else ""
+        raise ParameterError(f"forces.brownian = true needs an overdamped step: set {keys}{where}; with the Basset "
+                             "force or inertia the thermal noise is coloured (physics.md §11)")
+    if numerics.adaptive:
+        raise ParameterError("forces.brownian = true needs uniform steps: set numerics.adaptive = false (the error "
+                             "controller is for smooth paths)")
+    if numerics.scheme != "euler":
+        raise ParameterError(f"forces.brownian = true needs numerics.scheme = 'euler' (the Euler-Maruyama step), "
+                             f"not {numerics.scheme!r}: the two-step BDF2 rule filters white noise")
+    if numerics.extrapolate or numerics.rtol is not None:
+        raise ParameterError("forces.brownian = true cannot go with numerics.rtol or numerics.extrapolate (they "
+                             "compare runs step by step; a noisy path has no such limit): leave them out")
 
 
 def channel_note(reynolds: float) -> str:

@@ -98,10 +98,10 @@ _TOP_KEYS = ("preset", "variant", "description", "gravity")
 _TABLES = ("fluid", "cell", "flow", "tether", "bond", "forces", "numerics", "adhesion")
 #: [forces] model choices: key -> valid strings, from the one table of model choices (scenario.MODEL_CHOICES).
 _FORCE_MODELS = {k: tuple(MODEL_CHOICES[k]) for k in ("parallel_model", "normal_model", "basset_integrand",
-                                                      "basset_wall")}
+                                                      "basset_wall", "brownian_drift")}  # (brown1: brownian_drift)
 _NUMERICS_KEYS = ("steps_per_shear_time", "max_shear_times", "max_time", "history", "history_tol", "rtol",
                   "max_steps_per_shear_time", "extrapolate", "max_steps", "max_l1_steps", "scheme", "adaptive",
-                  "atol_position", "atol_tension", "dt", "stop_height")
+                  "atol_position", "atol_tension", "dt", "stop_height", "seed")  # (brown1: seed)
 
 # ---------------------------------------------------------------------------------------------------------------
 # one-line messages
@@ -310,7 +310,7 @@ def rename_keys(msg: str, names: dict) -> str:
 
 
 def _fluid(t: dict) -> Fluid:
-    _check_keys(t, ("density", "viscosity"), "fluid.")
+    _check_keys(t, ("density", "viscosity", "temperature"), "fluid.")  # (brown1: temperature)
     names = _Names()
     kw = {}
     if "density" in t:
@@ -319,6 +319,9 @@ def _fluid(t: dict) -> Fluid:
     if "viscosity" in t:
         kw["viscosity_pa_s"] = quantity("fluid.viscosity", t["viscosity"], "viscosity")
         names.add("fluid.viscosity_pa_s", "fluid.viscosity", t["viscosity"])
+    if "temperature" in t:  # (brown1: the temperature of thermal motion, forces.brownian)
+        kw["temperature_k"] = quantity("fluid.temperature", t["temperature"], "temperature")
+        names.add("fluid.temperature_k", "fluid.temperature", t["temperature"])
     return names.call(Fluid, **kw)
 
 
@@ -608,6 +611,8 @@ def _numerics(t: dict, flow: Flow) -> Numerics:
         else:
             lo, hi = C.STOP_HEIGHT_RANGE_RADII
             kw["stop_height_radii"] = _number("numerics.stop_height (in cell radii)", v, ge=lo, le=hi)
+    if "seed" in t:  # (brown1: the seed of the thermal noise, forces.brownian)
+        kw["seed"] = _integer("numerics.seed", t["seed"], ge=0, le=2**63 - 1)
     return names.call(Numerics, **kw)
 
 
@@ -919,6 +924,7 @@ added_mass = true
 # normal_model = "schaffer"      # schaffer or brenner
 # basset_integrand = "body"      # body or relative
 # basset_wall = "k_perp_1.5"     # k_perp_1.5 or none
+# brownian = false              # thermal motion: needs basset, inertia = false, scheme = "euler" (docs: physics)
 
 [numerics]
 steps_per_shear_time = 400       # time steps per 1/S

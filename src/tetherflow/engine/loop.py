@@ -43,12 +43,14 @@ from .._codes import (
     D_T_NOW,
     F_ADAPTIVE,
     F_BASSET,
+    F_BROWN,
     F_HIST,
     F_KIND,
     F_LIFT,
     F_NBREAK,
     F_ORDER,
     F_SAVE,
+    F_SEED,
     HIST_EXP,
     KIND_HELIX,
     KIND_HOOKEAN,
@@ -61,6 +63,7 @@ from .._codes import (
     P_ETA,
     P_HMAX,
     P_HMIN,
+    P_KBT,
     P_LOCAL_X,
     P_NMAX,
     P_R,
@@ -94,6 +97,7 @@ from .monitor import all_finite, bond_step, row_for_step, watch
 from .record import record
 from .schemes.bdf import extrapolate, extrapolation_weights, milne_constant, predicted, step_rule
 from .step import extension, frame, position, predict, tether_start
+from .thermal import thermal_force, thermal_normals
 
 
 @jit(nogil=True)
@@ -149,6 +153,15 @@ def run_loop(model, flow, history, bond, recording):
         rtol = atol_x = atol_t = atol_v = h_min = h_max = 0.0
     nbreak = flags[F_NBREAK]
     ib = 0
+    # --- thermal motion (forces.brownian; engine/thermal.py, physics.md §11): overdamped uniform steps only ---
+    brown = flags[F_BROWN] != 0
+    bdrift = flags[F_BROWN] - 1
+    kbt = p[P_KBT]
+    bstate = np.zeros(1, dtype=np.uint64)
+    bstate[0] = np.uint64(flags[F_SEED])
+    ubx = 0.0  # the thermal x velocity of the last step (the lift sees the velocity without it)
+    xi1 = xi2 = wr = ubx_new = 0.0
+    # --- end thermal motion ---
 
     gn = np.zeros(N_G)
     gm = np.zeros(N_G)
@@ -265,6 +278,8 @@ def run_loop(model, flow, history, bond, recording):
             # came back 'invalid'). With the frame at the end of the step: no rejections, status ok, 4x fewer
             # steps at equal error.
             n_pass = 2 if ord_eff < order or (adaptive and kind == KIND_STIFF) else 1
+            if brown:  # --- thermal motion: the step's normals, drawn once per step (engine/thermal.py) ---
+                xi1, xi2, wr = thermal_normals(bstate, bdrift)
             for i_pass in range(n_pass):
                 if i_pass == 1:
                     for i in range(N_G):
@@ -272,7 +287,12 @@ def run_loop(model, flow, history, bond, recording):
                     sn, cs, xs, ys = frame(kind, gs)
                     vlx = vx
                 f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
-                    fmodel, consts, ys, s_new, vlx, ha, hb[0], hb[1], y_base, hoa0)
+                    fmodel, consts, ys, s_new, vlx - ubx, ha, hb[0], hb[1], y_base, hoa0)
+                if brown:  # --- thermal motion: the thermal force of the step (engine/thermal.py) ---
+                    fbx, fby, ubx_new = thermal_force(kind, bdrift, consts[0], r, kbt, h, ys, sn, cs, gs[1],
+                                                      fmodel[0], fmodel[1], fmodel[2], fmodel[3], xi1, xi2, wr)
+                    f0x += fbx
+                    f0y += fby
                 force = (f0x, f0y, mxx, mxy, myy)
                 # the tether's constraint step, by kind (a new kind adds its line here; each step lives with its
                 # tether in tetherflow.tethers and has the signature of tethers.stiff.stiff_step). The dispatch is
@@ -339,6 +359,8 @@ def run_loop(model, flow, history, bond, recording):
             ten_new -= local_x * (ten_new - predicted(w, mT[0], mT[1], mT[2]))
             x_new, y_new = position(kind, gnew)
         # -- accepted: the components, the history, the bond, the diagnostics, the row ---------------------------
+        if brown:  # --- thermal motion: the lift of the next step sees the velocity without this one's noise ---
+            ubx = ubx_new
         if not ok:
             diag[D_SOLVER_FAIL] += 1.0
         if not (jump <= diag[D_MAX_DU]):

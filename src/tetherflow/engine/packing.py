@@ -15,6 +15,7 @@ from ..hydro.history import l1_weights
 from ..scenario import Scenario, model_code
 from .forces import fluid_affine, fluid_constants, fluid_model, masses
 from .schemes import REGISTRY as SCHEMES
+from .thermal import thermal_state
 from .timescales import adaptive_h_min, error_scales, natural_time_s
 
 __all__ = ["effective_mass_kg", "fluid_force", "pack", "stop_height_m"]
@@ -68,6 +69,10 @@ def pack(scenario: Scenario, dt: float, t_max: float):
     f[K.F_HIST] = model_code("history", num.history)
     f[K.F_ADAPTIVE] = num.adaptive
     f[K.F_KIND] = scenario.tether.CODE
+    if fm.brownian:  # thermal motion (physics.md §11; engine.thermal): k_BT, the drift mode, the noise's state
+        p[K.P_KBT] = scenario.fluid.kbt_j
+        f[K.F_BROWN] = 1 + model_code("brownian_drift", fm.brownian_drift)
+        f[K.F_SEED] = thermal_state(num.seed)
     SCHEMES[num.scheme].pack(p, f)
     return p, f, scenario.tether.pack()
 
