@@ -20,7 +20,13 @@ By tether kind:
 
 - **free sphere, Hookean tether** (x and y free): F_B as above in (x, y), the drift k_BT dM_yy/dy from the
   analytic slope of the normal factor (:func:`tetherflow.brownian.schaffer_normal_slope`,
-  :func:`tetherflow.brownian.fitted_normal_slope`), i.e. the force F_y = -k_BT d ln c_normal/dy. The implicit
+  :func:`tetherflow.brownian.fitted_normal_slope`), i.e. the force F_y = -k_BT d ln c_normal/dy. The Hookean
+  step moves the centre in polar coordinates about the anchor (R' = R + v_r dt, theta' = theta + v_t dt/R), which
+  drops the second-order (Ito) terms of the change of coordinates: for X = (R sin theta, R cos theta) with
+  diffusion D = k_BT M, Ito's lemma gives dR = ... + (t.D.t / R) dt and R dtheta = ... - 2 (e_r.D.t / R) dt
+  (e_r = (sin, cos), t = (cos, -sin); the Hessians of R and of atan2(x, y)). They are added as the force R times
+  that velocity (without them the mean gap of a spring-held sphere 0.15 a above the wall came out 3 % low,
+  tests/test_brownian_engine.py; with them it is Boltzmann's). The implicit
   spring step damps the noise as backward Euler damps an Ornstein-Uhlenbeck process: the stretch variance is
   (k_BT/k)/(1 + dt/(2 tau)), tau = 6 pi eta a C/k the relaxation time; choose dt << tau.
 - **stiff tether** (the centre on the arc R = R0 about the anchor, angle theta): the rod is a holonomic constraint
@@ -146,6 +152,15 @@ def thermal_force(kind, drift, d6, r, kbt, dt, ys, sn, cs, rad, par, par_model, 
             cp = wall_factors(h + dh, 0, 0, norm, norm_model)[2]
             cm = wall_factors(h - dh, 0, 0, norm, norm_model)[2]
             fy += cnd * kbt / (RFD_DELTA_RADII * r) * (1.0 / (d6 * cp) - 1.0 / (d6 * cm)) * w
+        if kind == KIND_HOOKEAN:
+            # the spring's step moves the centre in polar form (R, theta) about the anchor (tethers._polar): the
+            # Ito terms of that change of coordinates (second order in the noise, see the module doc)
+            dxx = kbt / ctd
+            dyy = kbt / cnd
+            v_r = (cs * cs * dxx + sn * sn * dyy) / rad
+            v_t = -2.0 * sn * cs * (dxx - dyy) / rad
+            fx += ctd * (v_r * sn + v_t * cs)
+            fy += cnd * (v_r * cs - v_t * sn)
         return fx, fy, fx / ctd
     # on the arc about the anchor (stiff rod, pilus): tangent t = (cos, -sin)
     zeta = arc_resistance(rad, sn, cs, r, d6, par, par_model, norm, norm_model)

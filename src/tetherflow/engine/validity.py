@@ -46,7 +46,16 @@ def invalid_reasons(traj: Trajectory, finite: bool | None = None) -> list[str]:
         out.append(f"lift: y / min(nu/|w|, sqrt(nu/S)) reaches {lr:.3g}, more than {C.LIFT_INVALID_RATIO:g} "
                    "(ten times the range of the Cherukat-McLaughlin lift)")
     mv = dg.get("max_move_per_step", 0.0)
-    if not mv <= C.MAX_MOVE_PER_STEP:
+    limit = C.MAX_MOVE_PER_STEP
+    if sc.forces.brownian:  # thermal motion: the rms thermal step (far-field D, both directions) must be resolved,
+        # and the largest move may exceed the limit by the noise's extremes (7 rms: < 1e-11 per step)
+        rms = math.sqrt(4 * sc.fluid.kbt_j * traj.info.get("dt_s", 0.0) / (
+            6 * math.pi * sc.fluid.viscosity_pa_s * sc.cell.radius_m)) / sc.start_distance_m
+        if not rms <= C.MAX_MOVE_PER_STEP:
+            out.append(f"resolution: the thermal motion moves the cell {rms:.3g} (rms) of the tether's rest distance "
+                       f"in one step (at most {C.MAX_MOVE_PER_STEP:g}): lower numerics.dt")
+        limit += 7 * rms
+    if not mv <= limit:
         out.append(f"resolution: the cell moves {mv:.3g} of the tether's rest distance in one step (at most "
                    f"{C.MAX_MOVE_PER_STEP:g}): the step does not resolve the motion; raise "
                    "numerics.steps_per_shear_time")
