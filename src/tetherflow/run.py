@@ -338,6 +338,8 @@ class Run:
                 "stop_height_m": sc.stop_height_m,
             },
         }
+        if sc.forces.brownian:  # (thermal motion: its temperature; the switch, drift and seed are in forces, numerics)
+            out["parameters"]["fluid_temperature_k"] = sc.fluid.temperature_k
         used = sc.used_dict()
         if "channel" in used["flow"]:  # a flow chamber: the flow rate, the channel, the derived S and Re
             out["parameters"]["flow"].update(flow_rate_m3_s=used["flow"]["flow_rate_m3_s"],

@@ -87,6 +87,10 @@ def _summary_lines(run: Run) -> list[str]:
         rows.append(("scenario", ": ".join(x for x in (sp.source, sp.description) if x)))
     rows.append(("preset", f"{sc.preset}, variant {sp.variant}"))
     rows.append(("case", _case(sc)))
+    if sc.forces.brownian:  # (brown1, issue 22: thermal motion; nothing is printed when it is off)
+        from ..engine.thermal import thermal_summary
+
+        rows.append(("thermal", thermal_summary(sc)))
     stop = sc.stop_height_m
     where = (f"at the wall (centre at {stop / sc.cell.radius_m:.4g} r = {stop * 1e6:.4g} um)"
              if traj.stop_reason == "wall" else f"({traj.stop_reason})")

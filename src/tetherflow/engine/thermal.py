@@ -66,7 +66,7 @@ from ..brownian import RFD_DELTA_RADII, fitted_normal_slope, rng_normal, schaffe
 from ..hydro.resistance import NORMAL_FIT_COEFS
 from .forces import wall_factors
 
-__all__ = ["arc_resistance", "thermal_force", "thermal_normals", "thermal_state"]
+__all__ = ["arc_resistance", "thermal_force", "thermal_normals", "thermal_state", "thermal_summary"]
 
 #: Relative step (of the gap h - 1) of the central difference of the parallel factor c_trans(h).
 TRANS_SLOPE_STEP = 1e-6
@@ -78,6 +78,16 @@ def thermal_state(seed: int) -> int:
     (tetherflow._codes F_SEED) without a sign."""
     s = int(np.random.SeedSequence(int(seed)).generate_state(1, np.uint64)[0])
     return s & (2**63 - 1)
+
+
+def thermal_summary(scenario) -> str:
+    """One line for people (``tetherflow run``/``info``): the temperature, k_BT, the drift, the seed and the free
+    sphere's far-field diffusion coefficient D = k_BT/(6 pi eta a) (Einstein 1905)."""
+    kbt = scenario.fluid.kbt_j
+    d = kbt / (6 * math.pi * scenario.fluid.viscosity_pa_s * scenario.cell.radius_m)
+    return (f"Brownian motion on: T = {scenario.fluid.temperature_k:.5g} K (k_BT = {kbt * 1e21:.4g} pN nm), drift "
+            f"{scenario.forces.brownian_drift}, seed {scenario.numerics.seed}; far from the wall D = {d * 1e12:.4g} "
+            "um^2/s")
 
 
 @jit

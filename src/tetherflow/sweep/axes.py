@@ -39,6 +39,7 @@ DISPLAY_UNITS = {
     "viscosity": ("mPa*s", 1e3),
     "density": ("kg/m^3", 1.0),
     "acceleration": ("m/s^2", 1.0),
+    "temperature": ("K", 1.0),
     "dimensionless": ("1", 1.0),
 }
 
@@ -50,6 +51,7 @@ _HUMAN = {
     "tether.kind": "tether_kind",
     "tether.length_m": "tether_length",
     "gravity_m_s2": "gravity",
+    "fluid.temperature_k": "temperature",
 }
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -84,6 +86,8 @@ def _registry() -> dict:
         add("tether", [f for f in dataclasses.fields(cls) if f.name not in seen])
         seen |= {f.name for f in dataclasses.fields(cls)}
     reg["gravity_m_s2"] = Param("gravity_m_s2", "float", "acceleration", "m/s^2")
+    # the temperature of thermal motion (forces.brownian): kelvin is not one of the unit suffixes of params.py
+    reg["fluid.temperature_k"] = Param("fluid.temperature_k", "float", "temperature", "K")
     reg["variant"] = Param("variant", "str")
     reg["preset"] = Param("preset", "str")
     reg["tether.kind"] = Param("tether.kind", "str")
