@@ -5,11 +5,16 @@ against time, 20000 walkers, 20 steps of 1e-5 a^2/D0) over their exact values at
 errors from 20 batches of walkers; (2) the goodness of fit (Kolmogorov-Smirnov and chi-square on 20 equiprobable
 bins) of the equilibrium gap distribution to Boltzmann's, with the Ito drift, random finite differences and no
 drift, and the mean gap against the exact one; (3) the cost per step of the thermal part (mobility, Cholesky
-factor, drift, three normals) for each normal model, next to the mobility alone.
+factor, drift, three normals) for each normal model, next to the mobility alone; (4) the single-tether engine's
+cost per step with thermal motion on (forces.brownian, Ito and rfd drifts) and off, per tether kind, paired: off and
+on run in turn, --engine-rounds times, and the ratio on/off is taken round by round (median and range), the
+overdamped model at S = 1 1/s, r = 1 um, L = 2 um, 2e5 steps of 5 us (the compiled loop's time,
+info["kernel_seconds"] / info["steps"], after a compiling run).
 
 Units: a = 1, 6 pi mu a = 1, k_BT = 1 (D0 = 1); net weight 2 k_BT/a, Hammer-Apte repulsion F0 = k_BT, decay a/10.
 
-    python benchmarks/brownian.py [--walkers 20000] [--eq-walkers 8000] [--eq-time 2] [--json]
+    python benchmarks/brownian.py [--walkers 20000] [--eq-walkers 8000] [--eq-time 2] [--engine-rounds 5]
+                                  [--only engine] [--json]
 """
 
 from __future__ import annotations
@@ -127,18 +132,70 @@ def cost_rows():
     return rows
 
 
+def engine_rows(rounds):
+    """The single-tether engine's time per step (ns) with thermal motion off and on, paired round by round."""
+    import statistics
+    from dataclasses import replace
+
+    import tetherflow as tf
+
+    rows = []
+    for kind in ("free", "hookean", "stiff", "helix"):
+        base = tf.presets.scenario(shear_rate_1_s=1.0, tether=kind, radius_m=1e-6, length_m=2e-6,
+                                   numerics=tf.Numerics(scheme="euler", dt_s=5e-6, max_time_s=1.0))
+        base = base.replace(forces=replace(base.forces, basset=False, inertia=False, added_mass=False))
+        cases = {"off": base}
+        for drift in ("ito", "rfd"):
+            cases[drift] = base.replace(forces=replace(base.forces, brownian=True, brownian_drift=drift))
+        for sc in cases.values():
+            tf.simulate(sc)  # compiled (or read from the cache) outside the timing
+        per = {k: [] for k in cases}
+        for _ in range(rounds):
+            for k, sc in cases.items():
+                info = tf.simulate(sc).info
+                per[k].append(1e9 * info["kernel_seconds"] / info["steps"])
+        row = {"tether": kind, "off_ns": statistics.median(per["off"])}
+        for drift in ("ito", "rfd"):
+            ratios = [b / a for a, b in zip(per["off"], per[drift], strict=True)]
+            row[f"{drift}_ns"] = statistics.median(per[drift])
+            row[f"{drift}_ratio"] = statistics.median(ratios)
+            row[f"{drift}_ratio_range"] = [min(ratios), max(ratios)]
+        rows.append(row)
+    return rows
+
+
+def print_engine(rows, rounds):
+    print(f"\nsingle-tether engine, ns per step, thermal motion off / on (median of {rounds} paired rounds; ratio "
+          "on/off per round: median [range])")
+    print(f"{'tether':8s} {'off':>8s} {'ito':>8s} {'ito/off':>18s} {'rfd':>8s} {'rfd/off':>18s}")
+    for r in rows:
+        ri, rr = r["ito_ratio_range"], r["rfd_ratio_range"]
+        print(f"{r['tether']:8s} {r['off_ns']:8.1f} {r['ito_ns']:8.1f} {r['ito_ratio']:6.2f} "
+              f"[{ri[0]:.2f}, {ri[1]:.2f}] {r['rfd_ns']:8.1f} {r['rfd_ratio']:6.2f} [{rr[0]:.2f}, {rr[1]:.2f}]")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--walkers", type=int, default=20000)
     ap.add_argument("--eq-walkers", type=int, default=8000)
     ap.add_argument("--eq-time", type=float, default=2.0)
+    ap.add_argument("--engine-rounds", type=int, default=5)
+    ap.add_argument("--only", choices=("engine",), default=None, help="only the engine's cost per step")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
+    if args.only == "engine":
+        eng = engine_rows(args.engine_rounds)
+        if args.json:
+            print(json.dumps({"engine": eng}, indent=1))
+        else:
+            print_engine(eng, args.engine_rounds)
+        return
     diff = diffusion_rows(args.walkers)
     eq = equilibrium_rows(args.eq_walkers, args.eq_time)
     cost = cost_rows()
+    eng = engine_rows(args.engine_rounds)
     if args.json:
-        print(json.dumps({"diffusion": diff, "equilibrium": eq, "cost": cost}, indent=1))
+        print(json.dumps({"diffusion": diff, "equilibrium": eq, "cost": cost, "engine": eng}, indent=1))
         return
     print(f"short-time diffusion, measured / exact ({args.walkers} walkers, MSD vs t over 20 steps of 1e-5)")
     print(f"{'quantity':24s} {'h':>8s}  {'ratio':>8s} {'s.e.':>7s}  (ratio-1)/se  reference")
@@ -156,6 +213,7 @@ def main():
           "factor and three normals")
     for r in cost:
         print(f"{r['normal']:24s} {r['mobility_and_slope_ns']:8.1f} {r['with_noise_ns']:8.1f}")
+    print_engine(eng, args.engine_rounds)
 
 
 if __name__ == "__main__":

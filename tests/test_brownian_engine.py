@@ -335,8 +335,8 @@ def test_stiff_rod_angle_with_random_finite_differences_long():
 def test_stiff_rod_angle_without_drift_is_wrong_long():
     """Without the drift on the arc, <theta^2> is measurably off the Boltzmann value (the sphere lingers where the
     tangential resistance is large, nearer the wall): > 6 standard errors."""
-    _, runs, beta = _stiff_angles("none", range(30, 38), n_tau=8000, beta_f_r0=20.0)
-    _, runs_ok, _ = _stiff_angles("ito", range(30, 38), n_tau=8000, beta_f_r0=20.0)
+    _, runs, beta = _stiff_angles("none", range(30, 38), n_tau=8000)
+    _, runs_ok, _ = _stiff_angles("ito", range(30, 38), n_tau=8000)
     th = np.linspace(-1.2, 1.2, 20001)
     p = np.exp(beta * (np.cos(th) - 1))
     m2 = (p * th**2).sum() / p.sum()

@@ -289,8 +289,8 @@ def run_loop(model, flow, history, bond, recording):
                 f0x, f0y, mxx, mxy, myy, dsh, ctd, cnd, fl, fb, cbk = fluid_affine(
                     fmodel, consts, ys, s_new, vlx - ubx, ha, hb[0], hb[1], y_base, hoa0)
                 if brown:  # --- thermal motion: the thermal force of the step (engine/thermal.py) ---
-                    fbx, fby, ubx_new = thermal_force(kind, bdrift, consts[0], r, kbt, h, ys, sn, cs, gs[1],
-                                                      fmodel[0], fmodel[1], fmodel[2], fmodel[3], xi1, xi2, wr)
+                    fbx, fby, ubx_new = thermal_force(kind, bdrift, consts[0], r, kbt, h, ys, sn, cs, gs[1], ctd,
+                                                      cnd, fmodel[0], fmodel[1], fmodel[2], fmodel[3], xi1, xi2, wr)
                     f0x += fbx
                     f0y += fby
                 force = (f0x, f0y, mxx, mxy, myy)

@@ -62,6 +62,7 @@ import numpy as np
 
 from .._codes import DRIFT_ITO, DRIFT_RFD, KIND_FREE, KIND_HOOKEAN, NORMAL_BRENNER
 from .._jit import jit
+from ..adhesion.kinetics import rng_uniform
 from ..brownian import RFD_DELTA_RADII, fitted_normal_slope, rng_normal, schaffer_normal_slope
 from ..hydro.resistance import NORMAL_FIT_COEFS
 from .forces import wall_factors
@@ -92,12 +93,16 @@ def thermal_summary(scenario) -> str:
 
 @jit
 def thermal_normals(state, drift):
-    """(xi_1, xi_2, w): the step's two standard normals of the noise and, for the "rfd" drift, the one of the
-    random finite difference (0 otherwise: no number drawn), from the splitmix64 ``state``."""
-    xi1 = rng_normal(state)
-    xi2 = rng_normal(state)
+    """(xi_1, xi_2, w): the step's two standard normals of the noise, both branches of one Box-Muller pair (Box &
+    Muller 1958: R cos(phi) and R sin(phi) are independent), and, for the "rfd" drift, the one of the random finite
+    difference (:func:`tetherflow.brownian.rng_normal`; 0 otherwise: no number drawn), from the splitmix64
+    ``state``."""
+    u1 = rng_uniform(state)
+    u2 = rng_uniform(state)
+    rad = math.sqrt(-2.0 * math.log1p(-u1))
+    phi = 2.0 * math.pi * u2
     w = rng_normal(state) if drift == DRIFT_RFD else 0.0
-    return xi1, xi2, w
+    return rad * math.cos(phi), rad * math.sin(phi), w
 
 
 @jit
@@ -136,21 +141,22 @@ def arc_resistance(rad, sn, cs, r, d6, par, par_model, norm, norm_model):
 
 
 @jit
-def thermal_force(kind, drift, d6, r, kbt, dt, ys, sn, cs, rad, par, par_model, norm, norm_model, xi1, xi2, w):
+def thermal_force(kind, drift, d6, r, kbt, dt, ys, sn, cs, rad, ctd, cnd, par, par_model, norm, norm_model, xi1, xi2,
+                  w):
     """The thermal force (F_Bx, F_By) (N) of one step of length dt (s) and the thermal velocity u_x (m/s) of the
     sphere it stands for (the lift is given the velocity without it), by tether kind (see the module doc).
 
     ``d6`` = 6 pi eta a, ``r`` = a, ``kbt`` = k_BT (J); the geometry at the start of the step (Ito): the centre
-    height ``ys``, the angle's (sin, cos) and the anchor distance ``rad`` (tethered kinds); the switches and models
-    of the drag; ``xi1``, ``xi2``, ``w`` from :func:`thermal_normals`. NaN where a factor is not defined (h <= 1).
+    height ``ys``, the angle's (sin, cos) and the anchor distance ``rad`` (tethered kinds); the drag's resistances
+    there, ``ctd`` = 6 pi eta a c_trans and ``cnd`` = 6 pi eta a c_normal (N s/m, :func:`.forces.fluid_affine`'s);
+    the switches and models of the drag; ``xi1``, ``xi2``, ``w`` from :func:`thermal_normals`. NaN where a factor
+    is not defined (h <= 1).
     """
     s = math.sqrt(2.0 * kbt / dt)
     if kind == KIND_FREE or kind == KIND_HOOKEAN:
         h = ys / r
-        _, ct, cn = wall_factors(h, par, par_model, norm, norm_model)  # the drag's own factors
+        cn = cnd / d6
         dcn = normal_factor_slope(h, norm, norm_model)[1]
-        ctd = d6 * ct
-        cnd = d6 * cn
         fx = s * math.sqrt(ctd) * xi1
         fy = s * math.sqrt(cnd) * xi2
         if drift == DRIFT_ITO:
@@ -173,12 +179,14 @@ def thermal_force(kind, drift, d6, r, kbt, dt, ys, sn, cs, rad, par, par_model, 
             fy += cnd * (v_r * cs - v_t * sn)
         return fx, fy, fx / ctd
     # on the arc about the anchor (stiff rod, pilus): tangent t = (cos, -sin)
-    zeta = arc_resistance(rad, sn, cs, r, d6, par, par_model, norm, norm_model)
+    zeta = ctd * cs * cs + cnd * sn * sn  # arc_resistance at the step's geometry, from the drag's own values
     ft = s * math.sqrt(zeta) * xi1
     if drift == DRIFT_ITO:
         h = rad * cs / r
-        ct, dct = trans_factor_slope(h, par, par_model)
-        cn, dcn = normal_factor_slope(h, norm, norm_model)
+        dct = trans_factor_slope(h, par, par_model)[1]
+        dcn = normal_factor_slope(h, norm, norm_model)[1]
+        ct = ctd / d6
+        cn = cnd / d6
         dh_dth = -rad * sn / r
         dzeta = d6 * ((dct * cs * cs + dcn * sn * sn) * dh_dth + 2.0 * sn * cs * (cn - ct))
         ft -= kbt * dzeta / (rad * zeta)
