@@ -4,11 +4,11 @@ A bacterium (r = 0.5 um, and r = 1.5 um for comparison) on a type 1 pilus (the h
 forces it does not uncoil and holds like a rod) under a constant shear rate S from 0.1 to 100 1/s, with a catch bond
 (fimh_mannose [synthetic]) and a slip bond (papg_galabiose [recalled]) at the anchor. Overdamped model (the Basset
 force and inertia off, ``numerics.scheme = "euler"``, the zakrisson2015 wall corrections and lift) in both cases, so
-that thermal motion (``forces.brownian``, 310 K, Ito drift) is the only difference; 8 seeds per point with it
+that thermal motion (``forces.brownian``, 310 K, Ito drift) is the only difference; 16 seeds per point with it
 (mean and standard error). The survival is the bond's at the end of the run (the cell at the wall, 1.2 r). The step
 is the shear step 1/(400 S) or the one whose rms thermal move is 2 % of R0, whichever is shorter.
 
-    PYTHONPATH=src python3 docs/scripts/brownian_survival.py      # writes docs/img/brownian_survival.png (+ .json)
+    PYTHONPATH=src python3 docs/_scripts/brownian_survival.py      # writes docs/img/brownian_survival.png (+ .json)
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ OUT = Path(__file__).resolve().parents[1] / "img" / "brownian_survival.png"
 SHEARS = np.geomspace(0.1, 100.0, 10)
 RADII_M = (0.5e-6, 1.5e-6)
 BONDS = ("fimh_mannose", "papg_galabiose")
-SEEDS = range(8)
+SEEDS = range(16)
 
 
 def scenario(radius_m, shear, brownian, seed):
@@ -82,7 +82,7 @@ def main():
             se = [r["survival_thermal_se"] for r in sel]
             ax.plot(s, 1 - det if slip else det, "--", color=color, label=f"r = {a * 1e6:g} um, no thermal motion")
             ax.errorbar(s, 1 - th if slip else th, yerr=se, fmt="o-", color=color, ms=4, capsize=2,
-                        label=f"r = {a * 1e6:g} um, thermal motion (8 seeds)")
+                        label=f"r = {a * 1e6:g} um, thermal motion (16 seeds)")
         ax.set_xscale("log")
         if slip:
             ax.set_yscale("log")
