@@ -8,7 +8,7 @@ that thermal motion (``forces.brownian``, 310 K, Ito drift) is the only differen
 (mean and standard error). The survival is the bond's at the end of the run (the cell at the wall, 1.2 r). The step
 is the shear step 1/(400 S) or the one whose rms thermal move is 2 % of R0, whichever is shorter.
 
-    PYTHONPATH=src python3 docs/_scripts/brownian_survival.py      # writes docs/img/brownian_survival.png (+ .json)
+    PYTHONPATH=src python3 reproduce/brownian_survival.py      # writes docs/img/brownian_survival.png (+ .json)
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from tetherflow.engine import simulate
 from tetherflow.scenario import Cell, Flow, ForceModel, Numerics, Scenario
 from tetherflow.tethers import HelixPilus
 
-OUT = Path(__file__).resolve().parents[1] / "img" / "brownian_survival.png"
+OUT = Path(__file__).resolve().parents[1] / "docs" / "img" / "brownian_survival.png"
 SHEARS = np.geomspace(0.1, 100.0, 10)
 RADII_M = (0.5e-6, 1.5e-6)
 BONDS = ("fimh_mannose", "papg_galabiose")
