@@ -345,3 +345,33 @@ def test_stiff_rod_angle_without_drift_is_wrong_long():
     se = max(bad.std(ddof=1), ok.std(ddof=1)) / math.sqrt(bad.size)
     assert abs(ok.mean() - m2) < 4 * se
     assert abs(bad.mean() - m2) > 6 * se
+
+
+def test_arc_drift_is_the_slope_of_the_tangential_mobility():
+    """On the arc (stiff rod, pilus) the Ito drift force is -k_BT zeta_t'(theta)/(R0 zeta_t): against a central
+    difference of :func:`tetherflow.engine.thermal.arc_resistance` in theta (1e-6 relative), and the mean of the
+    random-finite-difference force over 4000 normals against it (4 standard errors)."""
+    from tetherflow._codes import KIND_STIFF, PAR_GCB_SPLIT
+    from tetherflow.engine.forces import wall_factors
+    from tetherflow.engine.thermal import arc_resistance, thermal_force
+
+    rad, th = 1.3e-6, 0.4
+    sn, cs = math.sin(th), math.cos(th)
+    args = (PAR_GCB_SPLIT, 1, NORMAL_SCHAFFER)
+    _, ct, cn = wall_factors(rad * cs / A, 1, *args)
+    ctd, cnd = D6 * ct, D6 * cn
+
+    def force(drift, w=0.0):
+        fx, fy, _ = thermal_force(KIND_STIFF, drift, D6, A, KBT, 1e-3, rad * cs, sn, cs, rad, ctd, cnd, 1, *args,
+                                  0.0, 0.0, w)
+        return fx * cs - fy * sn  # along the tangent (cos, -sin)
+
+    d = 1e-5
+    zp = arc_resistance(rad, math.sin(th + d), math.cos(th + d), A, D6, 1, *args)
+    zm = arc_resistance(rad, math.sin(th - d), math.cos(th - d), A, D6, 1, *args)
+    zeta = ctd * cs * cs + cnd * sn * sn
+    expected = -KBT * (zp - zm) / (2 * d) / (rad * zeta)
+    assert force(0) == pytest.approx(expected, rel=1e-6)
+    rng = np.random.default_rng(5)
+    samples = np.array([force(1, w) for w in rng.standard_normal(4000)])
+    assert abs(samples.mean() - expected) < 4 * samples.std() / math.sqrt(samples.size)
