@@ -44,9 +44,8 @@ import math
 
 import numpy as np
 
-from ._codes import NORMAL_BRENNER, NORMAL_SCHAFFER
+from ._codes import DRIFT_ITO, DRIFT_NONE, DRIFT_RFD, NORMAL_BRENNER, NORMAL_SCHAFFER
 from ._jit import jit
-from .adhesion.kinetics import rng_uniform
 from .hydro.resistance import (
     COX_BRENNER_CONSTANT,
     NORMAL_FIT_COEFS,
@@ -85,9 +84,7 @@ __all__ = [
 NORMAL_FIT = 2
 #: Drift modes: the analytic Ito drift k_BT div M (the engines' choice), random finite differences, none (wrong:
 #: for the validation tests that show the drift is needed).
-DRIFT_ITO = 0
-DRIFT_RFD = 1
-DRIFT_NONE = 2
+#: (The codes live in tetherflow._codes, beside the other model choices: forces.brownian_drift.)
 DRIFT_MODES = {"ito": DRIFT_ITO, "rfd": DRIFT_RFD, "none": DRIFT_NONE}
 #: Default displacement of the random finite difference, in sphere radii (Sprinkle et al. 2017 use 1e-3 to 1e-6 of
 #: the particle size; the truncation error is O(delta^2) relative, round-off O(1e-16 / delta)).
@@ -486,3 +483,10 @@ def equilibrium_gap_cdf(gap_m, *, kbt_j, net_weight_n, repulsion_energy_j, repul
     c = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(d))])
     c /= c[-1]
     return np.interp(np.asarray(gap_m, dtype=float), d, c, left=0.0, right=1.0)
+
+
+# The engines' splitmix64 generator (one implementation, in the many-bond engine's kinetics). Imported last: the
+# single-tether engine's thermal kernels (tetherflow.engine.thermal) import this module, and importing
+# tetherflow.adhesion imports that engine, so when this module is imported first the chain comes back here and
+# finds every name above already defined (the compiled functions look the generator up when they are compiled).
+from .adhesion.kinetics import rng_uniform  # noqa: E402

@@ -324,11 +324,13 @@ class Run:
                 "fluid_viscosity_pa_s": sc.fluid.viscosity_pa_s,
                 "tether": sc.tether.to_dict(),
                 "flow": {"shear_rate_1_s": fl.shear_rate_1_s, "times_s": fl.times_s, "rates_1_s": fl.rates_1_s},
-                "forces": dataclasses.asdict(sc.forces),
-                "numerics": dataclasses.asdict(sc.numerics),
+                "forces": sc.to_dict()["forces"],  # (thermal-motion keys only when it is on: scenario.THERMAL_FIELDS)
+                "numerics": sc.to_dict()["numerics"],
                 "stop_height_m": sc.stop_height_m,
             },
         }
+        if sc.forces.brownian:  # (thermal motion: its temperature; the switch, drift and seed are in forces, numerics)
+            out["parameters"]["fluid_temperature_k"] = sc.fluid.temperature_k
         used = sc.used_dict()
         if "channel" in used["flow"]:  # a flow chamber: the flow rate, the channel, the derived S and Re
             out["parameters"]["flow"].update(flow_rate_m3_s=used["flow"]["flow_rate_m3_s"],

@@ -62,7 +62,7 @@ _FORCE_MODELS = {k: tuple(v) for k, v in MODEL_CHOICES.items()
                  if k in {f.name for f in dataclasses.fields(ForceModel)}}
 _NUMERICS_KEYS = ("steps_per_shear_time", "max_shear_times", "max_time", "history", "history_tol", "rtol",
                   "max_steps_per_shear_time", "extrapolate", "max_steps", "max_l1_steps", "scheme", "adaptive",
-                  "atol_position", "atol_tension", "dt", "stop_height")
+                  "atol_position", "atol_tension", "dt", "stop_height", "seed")
 
 
 @functools.lru_cache(maxsize=1)
@@ -105,8 +105,8 @@ def rename_keys(msg: str, names: dict) -> str:
 
 
 def read_fluid(t: dict) -> Fluid:
-    """``[fluid]`` (density, viscosity) -> Fluid."""
-    check_keys(t, ("density", "viscosity"), "fluid.")
+    """``[fluid]`` (density, viscosity, temperature) -> Fluid."""
+    check_keys(t, ("density", "viscosity", "temperature"), "fluid.")
     names = Names()
     kw = {}
     if "density" in t:
@@ -115,6 +115,9 @@ def read_fluid(t: dict) -> Fluid:
     if "viscosity" in t:
         kw["viscosity_pa_s"] = quantity("fluid.viscosity", t["viscosity"], "viscosity")
         names.add("fluid.viscosity_pa_s", "fluid.viscosity", t["viscosity"])
+    if "temperature" in t:  # the temperature of thermal motion (forces.brownian, physics.md §11)
+        kw["temperature_k"] = quantity("fluid.temperature", t["temperature"], "temperature")
+        names.add("fluid.temperature_k", "fluid.temperature", t["temperature"])
     return names.call(Fluid, **kw)
 
 
@@ -308,4 +311,6 @@ def read_numerics(t: dict, flow: Flow) -> Numerics:
         else:
             lo, hi = C.STOP_HEIGHT_RANGE_RADII
             kw["stop_height_radii"] = number("numerics.stop_height (in cell radii)", v, ge=lo, le=hi)
+    if "seed" in t:  # the seed of the thermal noise (forces.brownian)
+        kw["seed"] = integer("numerics.seed", t["seed"], ge=0, le=2**63 - 1)
     return names.call(Numerics, **kw)

@@ -105,6 +105,7 @@ added_mass = true
 # normal_model = "schaffer"      # schaffer or brenner
 # basset_integrand = "body"      # body or relative
 # basset_wall = "k_perp_1.5"     # k_perp_1.5 or none
+# brownian = false              # thermal motion: needs basset, inertia = false, scheme = "euler" (docs: physics)
 
 [numerics]
 steps_per_shear_time = 400       # time steps per 1/S
