@@ -290,14 +290,15 @@ def test_formation_segment_is_the_integral_of_the_rate(name, kind):
 
 @pytest.mark.parametrize("wall", ["continuum", "random"])
 def test_site_hazard_along_a_large_step(wall):
-    """The integrated formation hazard of a site along one large step (kernel.site_hazard with
-    kernel.site_subdivisions' pieces) against the rate summed over 4000 points of the step's path (the
+    """The integrated formation hazard of a site along one large step (hazards.site_hazard with
+    hazards.site_subdivisions' pieces) against the rate summed over 4000 points of the step's path (the
     configuration linear in time, receptor_rate at each: the midpoint rule, error ~1e-7 here): within 2e-3
     relative (7.7e-4 measured at worst on the continuum, 2e-5 on the Poisson wall) plus 1e-5 of the hazard of a
     site held at the window's peak over the step, for 77 sites near the lowest point of the PSGL-1 cell sliding
     60 nm and rolling 4 mrad past the wall; its partial integrals grow with u and end at the whole step's."""
     from tetherflow.adhesion import engine as E
-    from tetherflow.adhesion import kernel as K
+    from tetherflow.adhesion import hazards as K
+    from tetherflow.adhesion import layout as L
 
     sc = ad.psgl1_eselectin_scenario("100 1/s")
     a = sc.cell.radius_m
@@ -324,7 +325,7 @@ def test_site_hazard_along_a_large_step(wall):
         ref = np.mean([K.receptor_rate(i, x0 + u * dx, y0 + u * dy, t0 + u * dth, P, I, rho, phi, rz,
                                        arr["ulogk0"], arr["ua"], arr["ub"], arr["seed_arr"][0], arr["tag"],
                                        arr["cnt"], arr["lig"], arr["lbound"], arr["bi"], 0, arr["tflags"],
-                                       arr["tmp"], False, 0.0)[0] for u in s]) / P[K.P_KON]
+                                       arr["tmp"], False, 0.0)[0] for u in s]) / P[L.P_KON]
         # the unit is the hazard of a site held at the window's peak (k_on = k_on0) for the whole step: the
         # distance's error (<= 0.01 windows) shifts the rate by a factor e^(0.01 |d - x_b| / w), so far out in the
         # window's tails the relative error grows while the hazard itself is negligible

@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 from tetherflow import adhesion as ad
 from tetherflow import scenario_file
-from tetherflow.adhesion import kernel as K
+from tetherflow.adhesion import layout as K
 from tetherflow.adhesion import outcomes as O
 from tetherflow.adhesion.engine import check_case, cost, pack
 from tetherflow.adhesion.file import example_text, file_keys

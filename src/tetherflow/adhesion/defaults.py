@@ -73,11 +73,11 @@ MAX_STEP_S = 1e-4
 #: Default smallest step, s (an event closer than this to the previous one fires at it).
 MIN_STEP_S = 1e-10
 #: Default largest move of a near-wall receptor per adaptive step, in binding-window widths: none. The formation
-#: hazards are integrated in closed form along each site's path in a step (kernel.site_hazard), so the step is not
+#: hazards are integrated in closed form along each site's path in a step (hazards.site_hazard), so the step is not
 #: bounded by the binding window; a number restores the old bound (a site moves at most that many windows a step).
 MAX_MOVE_WINDOWS = None
 #: Tolerance of the formation integrals along a step, in binding-window widths: each site's path in a step is cut
-#: into pieces over which its base-ligand distance is within this of linear (kernel.site_subdivisions), and over
+#: into pieces over which its base-ligand distance is within this of linear (hazards.site_subdivisions), and over
 #: each piece the rate is integrated exactly (erf differences) [setting].
 FORMATION_PATH_TOL_WINDOWS = 0.01
 #: Most pieces of one site's path in a step; a step that needs more is made smaller [setting].

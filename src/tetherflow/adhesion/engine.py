@@ -1,4 +1,4 @@
-"""How a many-bond run is packed for the compiled loop (:mod:`.kernel`), run chunk by chunk, and returned as an
+"""How a many-bond run is packed for the compiled loop (:mod:`.loop`), run chunk by chunk, and returned as an
 :class:`~tetherflow.adhesion.result.AdhesionResult`.
 
 :func:`simulate_adhesion` is the public entry; :func:`run_adhesion` is the same as a pure function of a case and a
@@ -19,10 +19,12 @@ from ..hydro.history import basset_prefactor
 from ..scenario import ChamberFlow, Scenario, model_code
 from ..validation import ParameterError, check_int
 from . import defaults as D
-from . import kernel as K
-from .geometry import LIG_CONTINUUM, NO_TILE, receptor_arrays, receptor_positions, tile_layout
+from . import layout as L
+from .geometry import LIG_CONTINUUM, NO_TILE, receptor_arrays, receptor_positions, site_position, tile_layout
 from .hydro import DEFECT_NONE, free_motion
 from .kinetics import bond_force_magnitude, linker_energy_force, log_formation_factor, unbinding_terms
+from .loop import run_chunk
+from .mechanics import bond_forces
 from .result import AdhesionResult
 from .spec import LIGAND_PLACEMENTS, LINKER_KINDS, MOTIONS, AdhesionCase, AdhesionSpec
 
@@ -169,34 +171,34 @@ def cost(scenario: Scenario, spec: AdhesionSpec, arrays: dict, info: dict) -> di
             u = om = 0.0
         elif spec.motion == "no_rotation":
             om = 0.0
-        vmax = abs(u - a * om) + abs(om) * P[K.P_CONTACT]
+        vmax = abs(u - a * om) + abs(om) * P[L.P_CONTACT]
         h = num.max_step_s
-        if vmax > 0 and math.isfinite(P[K.P_MOVE]):
-            h = min(h, P[K.P_MOVE] / vmax)
-        if spec.kinetics.formation and P[K.P_KON] > 0 and info["receptors_in_reach"] and P[K.P_WIN] > 0:
-            # the formation integrals' pieces (kernel.site_subdivisions) at most FORMATION_MAX_PIECES a step
-            tol = 8.0 * P[K.P_FTOL] * P[K.P_WIN] * D.FORMATION_MAX_PIECES**2
+        if vmax > 0 and math.isfinite(P[L.P_MOVE]):
+            h = min(h, P[L.P_MOVE] / vmax)
+        if spec.kinetics.formation and P[L.P_KON] > 0 and info["receptors_in_reach"] and P[L.P_WIN] > 0:
+            # the formation integrals' pieces (hazards.site_subdivisions) at most FORMATION_MAX_PIECES a step
+            tol = 8.0 * P[L.P_FTOL] * P[L.P_WIN] * D.FORMATION_MAX_PIECES**2
             if spec.ligands.placement == "continuum":
                 if om != 0:
-                    h = min(h, math.sqrt(tol / P[K.P_RHOMAX]) / abs(om))
+                    h = min(h, math.sqrt(tol / P[L.P_RHOMAX]) / abs(om))
             else:
-                lref = max(P[K.P_LMIN], 0.5 * P[K.P_LL], P[K.P_WIN])
-                slip = abs(u - a * om) + abs(om) * P[K.P_CONTACT]
+                lref = max(P[L.P_LMIN], 0.5 * P[L.P_LL], P[L.P_WIN])
+                slip = abs(u - a * om) + abs(om) * P[L.P_CONTACT]
                 if slip > 0:
                     h = min(h, math.sqrt(tol * lref) / slip)
     steps_time = dur / h
     nrec = info["receptors_in_reach"]
-    rho_max = P[K.P_RHOMAX]
+    rho_max = P[L.P_RHOMAX]
     if nrec and rho_max > 0:
-        half = math.acos(min(max((y0 - P[K.P_REACH]) / rho_max, -1.0), 1.0))
+        half = math.acos(min(max((y0 - P[L.P_REACH]) / rho_max, -1.0), 1.0))
         sites = nrec * half / math.pi
     else:
         sites = 0.0
-    kon = P[K.P_KON] if spec.kinetics.formation else 0.0
+    kon = P[L.P_KON] if spec.kinetics.formation else 0.0
     if spec.ligands.placement != "continuum":  # per pair: times the ligands within the lateral reach
-        lat2 = max(P[K.P_REACH] ** 2 - spec.linker.rest_length_m**2, 0.0)
+        lat2 = max(P[L.P_REACH] ** 2 - spec.linker.rest_length_m**2, 0.0)
         kon *= spec.ligands.density_1_m2 * math.pi * lat2
-    koff = math.exp(P[K.P_LOGKOFF0]) if spec.kinetics.rupture else 0.0
+    koff = math.exp(P[L.P_LOGKOFF0]) if spec.kinetics.rupture else 0.0
     turnover = kon * koff / (kon + koff) if kon + koff > 0 else 0.0
     if not spec.kinetics.rupture:
         turnover = kon
@@ -226,7 +228,7 @@ def check_cost(scenario: Scenario, spec: AdhesionSpec, arrays: dict, info: dict)
 
 
 def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE, 0), formation_terms=None):
-    """Every array of the compiled loop, in a dict (names as in :func:`tetherflow.adhesion.kernel.run_chunk`).
+    """Every array of the compiled loop, in a dict (names as in :func:`tetherflow.adhesion.loop.run_chunk`).
 
     ``defects`` and ``formation_terms`` are for tetherflow.adhesion._peer only (the peer's defects emulated)."""
     seeds = _seeds(seed)
@@ -256,70 +258,70 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
     if spec.ligands.density_1_m2 <= 0:  # no ligand on the wall, no bond (a continuum's on-rate is per receptor)
         on_rate = 0.0
     # parameters
-    P = np.zeros(K.N_P)
-    P[K.P_A] = a
-    P[K.P_MU] = scenario.fluid.viscosity_pa_s
-    P[K.P_RHOF] = scenario.fluid.density_kg_m3
-    P[K.P_RHOS] = scenario.cell.density_kg_m3
-    P[K.P_G] = scenario.gravity_m_s2
-    P[K.P_KBT] = kbt
-    P[K.P_KON] = on_rate
-    P[K.P_LK] = ln["k"]
-    P[K.P_LL] = ln["rest"]
-    P[K.P_LMIN] = ln["length_min"]
-    P[K.P_REACH] = reach
-    P[K.P_REP_F0] = spec.repulsion.energy_j
-    P[K.P_REP_TAU] = spec.repulsion.decay_1_m
-    P[K.P_DENS] = spec.ligands.density_1_m2
-    P[K.P_TSIDE] = side
-    P[K.P_DUR] = num.duration_s
-    P[K.P_SAMPLE] = num.sample_interval_s
-    P[K.P_HFIX] = num.step_s or 0.0
-    P[K.P_HMAX] = num.max_step_s
+    P = np.zeros(L.N_P)
+    P[L.P_A] = a
+    P[L.P_MU] = scenario.fluid.viscosity_pa_s
+    P[L.P_RHOF] = scenario.fluid.density_kg_m3
+    P[L.P_RHOS] = scenario.cell.density_kg_m3
+    P[L.P_G] = scenario.gravity_m_s2
+    P[L.P_KBT] = kbt
+    P[L.P_KON] = on_rate
+    P[L.P_LK] = ln["k"]
+    P[L.P_LL] = ln["rest"]
+    P[L.P_LMIN] = ln["length_min"]
+    P[L.P_REACH] = reach
+    P[L.P_REP_F0] = spec.repulsion.energy_j
+    P[L.P_REP_TAU] = spec.repulsion.decay_1_m
+    P[L.P_DENS] = spec.ligands.density_1_m2
+    P[L.P_TSIDE] = side
+    P[L.P_DUR] = num.duration_s
+    P[L.P_SAMPLE] = num.sample_interval_s
+    P[L.P_HFIX] = num.step_s or 0.0
+    P[L.P_HMAX] = num.max_step_s
     # the move limit keeps the formation hazards accurate: without formation (or no site in reach) it is not needed
     moving_sites = spec.kinetics.formation and on_rate > 0 and nrec > 0
-    P[K.P_MOVE] = num.max_move * ln["window"] if (moving_sites and num.max_move is not None) else math.inf
-    P[K.P_WIN] = ln["window"]
-    P[K.P_FTOL] = D.FORMATION_PATH_TOL_WINDOWS
-    P[K.P_HMIN] = num.min_step_s
-    P[K.P_STOPY] = num.stop_height_m if num.stop_height_m is not None else -1.0
-    P[K.P_LOGKOFF0] = lk0
-    P[K.P_BPREF] = basset_prefactor(scenario.fluid.density_kg_m3, scenario.fluid.viscosity_pa_s, a)
-    P[K.P_CONTACT] = contact
-    P[K.P_RHOMAX] = rho_max
-    P[K.P_MAXSTEPS] = num.max_steps
-    P[K.P_TSETTLE] = spec.outcomes.settle_fraction * num.duration_s
-    P[K.P_PAUSEF] = spec.outcomes.pause_fraction
+    P[L.P_MOVE] = num.max_move * ln["window"] if (moving_sites and num.max_move is not None) else math.inf
+    P[L.P_WIN] = ln["window"]
+    P[L.P_FTOL] = D.FORMATION_PATH_TOL_WINDOWS
+    P[L.P_HMIN] = num.min_step_s
+    P[L.P_STOPY] = num.stop_height_m if num.stop_height_m is not None else -1.0
+    P[L.P_LOGKOFF0] = lk0
+    P[L.P_BPREF] = basset_prefactor(scenario.fluid.density_kg_m3, scenario.fluid.viscosity_pa_s, a)
+    P[L.P_CONTACT] = contact
+    P[L.P_RHOMAX] = rho_max
+    P[L.P_MAXSTEPS] = num.max_steps
+    P[L.P_TSETTLE] = spec.outcomes.settle_fraction * num.duration_s
+    P[L.P_PAUSEF] = spec.outcomes.pause_fraction
     if spec.linker.kind == "helix":
         pil = spec.linker.pilus
-        P[K.P_UMAX] = pil.u_max_m
-        P[K.P_DL] = pil.subunit_opening_m
-        P[K.P_DXAB] = pil.dx_ab_m
-        P[K.P_KAB0] = pil.k_ab0_1_s
-        P[K.P_FSS] = pil.plateau_force_n
-    I = np.zeros(K.N_I, dtype=np.int64)  # noqa: E741
-    I[K.I_MOTION] = MOTIONS.index(spec.motion)
-    I[K.I_SCHEME] = 1 if num.scheme == "bdf2" else 0
-    I[K.I_LINKER] = ln["code"]
-    I[K.I_LIGANDS] = lig_code
-    I[K.I_REP] = spec.repulsion.kind != "none" and spec.repulsion.energy_j > 0
-    I[K.I_FORM] = spec.kinetics.formation
-    I[K.I_RUPT] = spec.kinetics.rupture
-    I[K.I_PAR] = fm.parallel
-    I[K.I_NORM] = fm.normal
-    I[K.I_LIFT] = fm.lift
-    I[K.I_BUOY] = fm.buoyancy
-    I[K.I_BASSET] = fm.basset
-    I[K.I_BINT] = model_code("basset_integrand", fm.basset_integrand)
-    I[K.I_BWALL] = model_code("basset_wall", fm.basset_wall)
-    I[K.I_INERTIA] = fm.inertia
-    I[K.I_ADDED] = fm.added_mass
-    I[K.I_NSTATES] = n_states
-    I[K.I_DEFN] = defects[0]
-    I[K.I_DEFT] = defects[1]
-    I[K.I_STOPUNB] = num.stop_when_unbound
-    I[K.I_PER] = per
-    I[K.I_NREC_ALL] = spec.receptors.count
+        P[L.P_UMAX] = pil.u_max_m
+        P[L.P_DL] = pil.subunit_opening_m
+        P[L.P_DXAB] = pil.dx_ab_m
+        P[L.P_KAB0] = pil.k_ab0_1_s
+        P[L.P_FSS] = pil.plateau_force_n
+    I = np.zeros(L.N_I, dtype=np.int64)  # noqa: E741
+    I[L.I_MOTION] = MOTIONS.index(spec.motion)
+    I[L.I_SCHEME] = 1 if num.scheme == "bdf2" else 0
+    I[L.I_LINKER] = ln["code"]
+    I[L.I_LIGANDS] = lig_code
+    I[L.I_REP] = spec.repulsion.kind != "none" and spec.repulsion.energy_j > 0
+    I[L.I_FORM] = spec.kinetics.formation
+    I[L.I_RUPT] = spec.kinetics.rupture
+    I[L.I_PAR] = fm.parallel
+    I[L.I_NORM] = fm.normal
+    I[L.I_LIFT] = fm.lift
+    I[L.I_BUOY] = fm.buoyancy
+    I[L.I_BASSET] = fm.basset
+    I[L.I_BINT] = model_code("basset_integrand", fm.basset_integrand)
+    I[L.I_BWALL] = model_code("basset_wall", fm.basset_wall)
+    I[L.I_INERTIA] = fm.inertia
+    I[L.I_ADDED] = fm.added_mass
+    I[L.I_NSTATES] = n_states
+    I[L.I_DEFN] = defects[0]
+    I[L.I_DEFT] = defects[1]
+    I[L.I_STOPUNB] = num.stop_when_unbound
+    I[L.I_PER] = per
+    I[L.I_NREC_ALL] = spec.receptors.count
     # state
     y0 = a + spec.start.gap_m
     sh0 = float(scenario.flow.rate_at(0.0))
@@ -332,19 +334,19 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
         u0 = om0 = 0.0
     elif spec.motion == "no_rotation":
         om0 = 0.0
-    S = np.zeros(K.N_S)
-    S[K.S_X] = S[K.S_XM] = spec.start.x_m
-    S[K.S_Y] = S[K.S_YM] = y0
-    S[K.S_TH] = S[K.S_THM] = spec.start.angle_rad
-    S[K.S_U] = S[K.S_UM] = u0
-    S[K.S_OM] = S[K.S_OMM] = om0
-    S[K.S_HNEXT] = min(num.max_step_s, num.step_s or 1e-6, 1e-6)
-    S[K.S_MINGAP] = math.inf
-    S[K.S_HPREP] = -1.0
+    S = np.zeros(L.N_S)
+    S[L.S_X] = S[L.S_XM] = spec.start.x_m
+    S[L.S_Y] = S[L.S_YM] = y0
+    S[L.S_TH] = S[L.S_THM] = spec.start.angle_rad
+    S[L.S_U] = S[L.S_UM] = u0
+    S[L.S_OM] = S[L.S_OMM] = om0
+    S[L.S_HNEXT] = min(num.max_step_s, num.step_s or 1e-6, 1e-6)
+    S[L.S_MINGAP] = math.inf
+    S[L.S_HPREP] = -1.0
     # bonds present at the start
     cap_b = int(min(max(nrec, 1), D.MAX_BONDS))
-    bi = np.zeros((cap_b, K.N_BI), dtype=np.int64)
-    bf = np.zeros((cap_b, K.N_BF))
+    bi = np.zeros((cap_b, L.N_BI), dtype=np.int64)
+    bf = np.zeros((cap_b, L.N_BF))
     rbond = np.full(nrec, -1, dtype=np.int64)
     rng_thr = np.random.default_rng(seeds["thresholds"])
     kin_state = np.array([seeds["kinetics"].generate_state(1, np.uint64)[0]], dtype=np.uint64)
@@ -353,30 +355,30 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
     for n, (ri, gx, gz) in enumerate(spec.start.bonds):
         j = where[ri]
         bi[n] = (j, NO_TILE, NO_TILE, -1, n, int(np.searchsorted(cdf0, rng_thr.random(), side="right")))
-        bi[n, K.BI_STATE] = min(bi[n, K.BI_STATE], n_states - 1)
-        bf[n, K.BF_GX] = gx
-        bf[n, K.BF_GZ] = gz
-        bf[n, K.BF_E] = rng_thr.exponential()
-        px, py, pz, _, _ = K.site_position(spec.start.x_m, y0, spec.start.angle_rad, rho[j], phi[j], rz[j])
+        bi[n, L.BI_STATE] = min(bi[n, L.BI_STATE], n_states - 1)
+        bf[n, L.BF_GX] = gx
+        bf[n, L.BF_GZ] = gz
+        bf[n, L.BF_E] = rng_thr.exponential()
+        px, py, pz, _, _ = site_position(spec.start.x_m, y0, spec.start.angle_rad, rho[j], phi[j], rz[j])
         ell = math.sqrt((px - gx) ** 2 + py**2 + (pz - gz) ** 2)
         t0 = linker_energy_force(ln["code"], ln["k"], ln["rest"], ell)[1]
-        bf[n, K.BF_T] = t0
-        bf[n, K.BF_F] = bond_force_magnitude(ln["code"], t0)
-        bf[n, K.BF_FMAX] = bf[n, K.BF_F]
+        bf[n, L.BF_T] = t0
+        bf[n, L.BF_F] = bond_force_magnitude(ln["code"], t0)
+        bf[n, L.BF_FMAX] = bf[n, L.BF_F]
         rbond[j] = n
     nb = len(spec.start.bonds)
-    S[K.S_SERIAL] = nb
-    S[K.S_EVERBOUND] = 1.0 if nb else 0.0
-    S[K.S_MAXNB] = nb
-    S[K.S_SHLAST] = float(scenario.flow.rate_at(0.0))
-    # the accumulators of the motion (kernel.ACC_COLUMNS): zero at the start; the first-bond snapshot is the start
+    S[L.S_SERIAL] = nb
+    S[L.S_EVERBOUND] = 1.0 if nb else 0.0
+    S[L.S_MAXNB] = nb
+    S[L.S_SHLAST] = float(scenario.flow.rate_at(0.0))
+    # the accumulators of the motion (layout.ACC_COLUMNS): zero at the start; the first-bond snapshot is the start
     # itself when bonds are present there
-    acc = np.zeros((K.N_ACC, K.N_A))
-    acc[K.ACC_NOW, K.A_X] = spec.start.x_m
-    acc[K.ACC_NOW, K.A_TH] = spec.start.angle_rad
+    acc = np.zeros((L.N_ACC, L.N_A))
+    acc[L.ACC_NOW, L.A_X] = spec.start.x_m
+    acc[L.ACC_NOW, L.A_TH] = spec.start.angle_rad
     if nb:
-        acc[K.ACC_FIRST] = acc[K.ACC_NOW]
-        acc[K.ACC_FIRST, K.A_TAKEN] = 1.0
+        acc[L.ACC_FIRST] = acc[L.ACC_NOW]
+        acc[L.ACC_FIRST, L.A_TAKEN] = 1.0
     # Basset history (translation, two components)
     if fm.basset:
         ker = sqrt_kernel_modes(num.min_step_s, max(num.duration_s, 2 * num.min_step_s), num.history_tol)
@@ -401,8 +403,8 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
         "tflags": np.zeros(1, dtype=np.int64), "tmp": np.zeros(1, dtype=np.uint64),
         "hw": hw, "hrates": hr, "hz": np.zeros((2, m)), "hlast": hlast, "hclock": np.zeros(3), "hzeta": np.zeros(m),
         "hcoef": np.zeros((3, m)), "hb": np.zeros(2),
-        "rows": np.zeros((D.CHUNK_ROWS, K.N_ROW)), "nrows_arr": np.zeros(1, dtype=np.int64),
-        "ev": np.zeros((D.CHUNK_EVENTS, K.N_EV)), "nev_arr": np.zeros(1, dtype=np.int64), "acc": acc,
+        "rows": np.zeros((D.CHUNK_ROWS, L.N_ROW)), "nrows_arr": np.zeros(1, dtype=np.int64),
+        "ev": np.zeros((D.CHUNK_EVENTS, L.N_EV)), "nev_arr": np.zeros(1, dtype=np.int64), "acc": acc,
     }
     fl = scenario.flow
     if fl.is_constant:
@@ -424,14 +426,14 @@ _ORDER = ("P", "I", "S", "st", "sv", "seed_arr", "rng", "rho", "phi", "rz", "ror
 def _final_row(arr):
     """The row of the state at the end of the run (its last time need not be a sample time)."""
     P, S = arr["P"], arr["S"]
-    a = P[K.P_A]
+    a = P[L.P_A]
     nb = int(arr["nb_arr"][0])
     Q = np.zeros(3)
-    tmax, hsum = K.bond_forces(S[K.S_X], S[K.S_Y], S[K.S_TH], nb, arr["bi"], arr["bf"], arr["rho"], arr["phi"],
-                               arr["rz"], int(arr["I"][K.I_LINKER]), True, P[K.P_LK], P[K.P_LL], Q,
+    tmax, hsum = bond_forces(S[L.S_X], S[L.S_Y], S[L.S_TH], nb, arr["bi"], arr["bf"], arr["rho"], arr["phi"],
+                               arr["rz"], int(arr["I"][L.I_LINKER]), True, P[L.P_LK], P[L.P_LL], Q,
                                np.zeros((3, 3)), False)
-    sh = float(np.interp(S[K.S_T], arr["st"], arr["sv"])) if arr["st"].size > 1 else float(arr["sv"][0])
-    return np.array([S[K.S_T], S[K.S_X], S[K.S_Y], S[K.S_TH], S[K.S_U], S[K.S_V], S[K.S_OM], nb, S[K.S_Y] - a,
+    sh = float(np.interp(S[L.S_T], arr["st"], arr["sv"])) if arr["st"].size > 1 else float(arr["sv"][0])
+    return np.array([S[L.S_T], S[L.S_X], S[L.S_Y], S[L.S_TH], S[L.S_U], S[L.S_V], S[L.S_OM], nb, S[L.S_Y] - a,
                      Q[0], Q[1], Q[2], tmax, sh, hsum, np.nan, np.nan])
 
 
@@ -446,7 +448,7 @@ def _simulate(scenario: Scenario, spec: AdhesionSpec, seed: int = 0, *, progress
     chunks = 0
     with np.errstate(all="ignore"):
         while True:
-            status = K.run_chunk(*args)
+            status = run_chunk(*args)
             chunks += 1
             n, e = int(arr["nrows_arr"][0]), int(arr["nev_arr"][0])
             rows.append(arr["rows"][:n].copy())
@@ -454,34 +456,34 @@ def _simulate(scenario: Scenario, spec: AdhesionSpec, seed: int = 0, *, progress
             arr["nrows_arr"][0] = 0
             arr["nev_arr"][0] = 0
             if progress is not None:
-                progress(min(1.0, arr["S"][K.S_T] / spec.numerics.duration_s))
-            if status != K.ST_BUFFER:
+                progress(min(1.0, arr["S"][L.S_T] / spec.numerics.duration_s))
+            if status != L.ST_BUFFER:
                 break
     wall = time.perf_counter() - t0
-    data = np.concatenate(rows) if rows else np.zeros((0, K.N_ROW))
+    data = np.concatenate(rows) if rows else np.zeros((0, L.N_ROW))
     last = _final_row(arr)
     if data.shape[0] == 0 or last[0] > data[-1, 0] * (1 + 1e-12) + 1e-300:
         data = np.vstack([data, last[None, :]])
-    ev = np.concatenate(events) if events else np.zeros((0, K.N_EV))
+    ev = np.concatenate(events) if events else np.zeros((0, L.N_EV))
     S = arr["S"]
     info.update({
-        "steps": int(S[K.S_NSTEP]), "rejected_steps": int(S[K.S_NREJ]), "event_cuts": int(S[K.S_NTRUNC]),
-        "window_sites": int(S[K.S_NCAND]), "rate_evaluations": int(S[K.S_NRATE]),
+        "steps": int(S[L.S_NSTEP]), "rejected_steps": int(S[L.S_NREJ]), "event_cuts": int(S[L.S_NTRUNC]),
+        "window_sites": int(S[L.S_NCAND]), "rate_evaluations": int(S[L.S_NRATE]),
         "kernel_seconds": wall, "chunks": chunks, "status_code": int(status),
-        "bonds_formed": int(S[K.S_NFORM]), "bonds_ruptured": int(S[K.S_NRUPT]), "state_switches": int(S[K.S_NSWITCH]),
-        "bonds_at_end": int(arr["nb_arr"][0]), "max_bonds": int(S[K.S_MAXNB]), "pause_events": True,
-        "accumulators": {row: {col: float(arr["acc"][i, j]) for j, col in enumerate(K.ACC_COLUMNS)}
-                         for i, row in enumerate(K.ACC_ROWS)},
-        "diagnostics": {"min_gap_m": float(S[K.S_MINGAP]), "max_reynolds": float(S[K.S_MAXRE]),
-                        "max_lift_ratio": float(S[K.S_MAXLIFT]), "max_move_per_step_m": float(S[K.S_MAXMOVE]),
-                        "pilus_solver_failures": int(S[K.S_PILUSFAIL]),
-                        "max_formation_pieces": int(S[K.S_NSUBMAX]), "newton_iterations": int(S[K.S_NNEWTON])},
+        "bonds_formed": int(S[L.S_NFORM]), "bonds_ruptured": int(S[L.S_NRUPT]), "state_switches": int(S[L.S_NSWITCH]),
+        "bonds_at_end": int(arr["nb_arr"][0]), "max_bonds": int(S[L.S_MAXNB]), "pause_events": True,
+        "accumulators": {row: {col: float(arr["acc"][i, j]) for j, col in enumerate(L.ACC_COLUMNS)}
+                         for i, row in enumerate(L.ACC_ROWS)},
+        "diagnostics": {"min_gap_m": float(S[L.S_MINGAP]), "max_reynolds": float(S[L.S_MAXRE]),
+                        "max_lift_ratio": float(S[L.S_MAXLIFT]), "max_move_per_step_m": float(S[L.S_MAXMOVE]),
+                        "pilus_solver_failures": int(S[L.S_PILUSFAIL]),
+                        "max_formation_pieces": int(S[L.S_NSUBMAX]), "newton_iterations": int(S[L.S_NNEWTON])},
     })
-    final_bonds = {"serial": arr["bi"][: int(arr["nb_arr"][0]), K.BI_SERIAL].copy(),
-                   "hazard": arr["bf"][: int(arr["nb_arr"][0]), K.BF_H].copy(),
-                   "max_force": arr["bf"][: int(arr["nb_arr"][0]), K.BF_FMAX].copy(),
-                   "state": arr["bi"][: int(arr["nb_arr"][0]), K.BI_STATE].copy(),
-                   "uncoiled": arr["bf"][: int(arr["nb_arr"][0]), K.BF_U].copy()}
+    final_bonds = {"serial": arr["bi"][: int(arr["nb_arr"][0]), L.BI_SERIAL].copy(),
+                   "hazard": arr["bf"][: int(arr["nb_arr"][0]), L.BF_H].copy(),
+                   "max_force": arr["bf"][: int(arr["nb_arr"][0]), L.BF_FMAX].copy(),
+                   "state": arr["bi"][: int(arr["nb_arr"][0]), L.BI_STATE].copy(),
+                   "uncoiled": arr["bf"][: int(arr["nb_arr"][0]), L.BF_U].copy()}
     res = AdhesionResult.build(data=data, events=ev, scenario=scenario, spec=spec, seed=seed, status_code=int(status),
                                info=info, final_bonds=final_bonds, receptor_positions=pos)
     return res

@@ -202,3 +202,12 @@ def candidate_window(theta, y, reach, rho_max, phi, out):
             m += 1
             i += 1
     return m
+
+
+@jit
+def site_position(x, y, th, rho, phi, z):
+    """(p_x, p_y, p_z, rel_x, rel_y) of a site (geometry module docstring)."""
+    ang = phi - th
+    rx = rho * math.sin(ang)
+    ry = -rho * math.cos(ang)
+    return x + rx, y + ry, z, rx, ry

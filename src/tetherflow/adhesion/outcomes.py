@@ -4,7 +4,7 @@ and the state diagram of outcomes against shear rate and a bond parameter (in th
 
 Every summary number comes from the motion itself: the compiled loop accumulates, at every step, the integrals a
 summary needs (time bound, bond number and its square, height, shear rate, distance travelled while bound, tension
-while bound, time paused, pauses begun; :data:`tetherflow.adhesion.kernel.ACC_COLUMNS`) and snapshots them at the
+while bound, time paused, pauses begun; :data:`tetherflow.adhesion.layout.ACC_COLUMNS`) and snapshots them at the
 settle time, at the first bond and when the last bond broke. How often the trajectory is sampled changes no
 summary number (results without these accumulators, e.g. made by hand, are accumulated from their samples).
 
@@ -41,8 +41,9 @@ import math
 
 import numpy as np
 
-from . import kernel as K
+from . import layout as L
 from .hydro import free_velocity, parallel_diffusivity
+from .loop import accumulate_samples
 
 #: The outcomes, in order of their codes.
 OUTCOMES = ("no_adhesion", "transient_tethering", "rolling", "firm_adhesion", "detachment")
@@ -91,30 +92,30 @@ def sample_states(res) -> np.ndarray:
 
 def accumulators(res) -> dict:
     """The run's accumulators of the motion: row ("now" = the end, "settle", "first_bond", "unbound") -> column
-    (:data:`tetherflow.adhesion.kernel.ACC_COLUMNS`) -> value. From the loop (every step) when the result carries
+    (:data:`tetherflow.adhesion.layout.ACC_COLUMNS`) -> value. From the loop (every step) when the result carries
     them; else accumulated from the samples (each sample interval one step)."""
     acc = res.info.get("accumulators")
     if acc is not None:
         return acc
     d = res.data
     t = np.ascontiguousarray(d["t"], dtype=float)
-    arr = np.zeros((K.N_ACC, K.N_A))
-    arr[K.ACC_NOW, K.A_T] = t[0]
-    arr[K.ACC_NOW, K.A_X] = float(d["x"][0])
-    arr[K.ACC_NOW, K.A_TH] = float(d["angle"][0])
+    arr = np.zeros((L.N_ACC, L.N_A))
+    arr[L.ACC_NOW, L.A_T] = t[0]
+    arr[L.ACC_NOW, L.A_X] = float(d["x"][0])
+    arr[L.ACC_NOW, L.A_TH] = float(d["angle"][0])
     nb = np.ascontiguousarray(d["n_bonds"], dtype=np.int64)
     if nb[0] > 0:
-        arr[K.ACC_FIRST] = arr[K.ACC_NOW]
-        arr[K.ACC_FIRST, K.A_TAKEN] = 1.0
+        arr[L.ACC_FIRST] = arr[L.ACC_NOW]
+        arr[L.ACC_FIRST, L.A_TAKEN] = 1.0
     with np.errstate(invalid="ignore"):
         paused = np.ascontiguousarray(np.asarray(d["vx"]) < res.spec.outcomes.pause_fraction * np.abs(_free(res)))
 
     def col(name):
         return np.ascontiguousarray(d[name], dtype=float) if name in d else np.zeros(t.size)
 
-    K.accumulate_samples(t, col("x"), col("angle"), col("y"), col("shear_rate"), nb, col("max_tension"), paused,
+    accumulate_samples(t, col("x"), col("angle"), col("y"), col("shear_rate"), nb, col("max_tension"), paused,
                          res.spec.outcomes.settle_fraction * res.spec.numerics.duration_s, arr)
-    return {row: {c: float(arr[i, j]) for j, c in enumerate(K.ACC_COLUMNS)} for i, row in enumerate(K.ACC_ROWS)}
+    return {row: {c: float(arr[i, j]) for j, c in enumerate(L.ACC_COLUMNS)} for i, row in enumerate(L.ACC_ROWS)}
 
 
 def _window(res):
@@ -123,7 +124,7 @@ def _window(res):
     now, settle, first = acc["now"], acc["settle"], acc["first_bond"]
     t_end = now["t"]
     st = res.spec.start
-    start = {c: 0.0 for c in K.ACC_COLUMNS}
+    start = {c: 0.0 for c in L.ACC_COLUMNS}
     start.update({"x": st.x_m, "angle": st.angle_rad, "taken": 1.0})
     has_first = first["taken"] and first["t"] < t_end
     if has_first and (not settle["taken"] or first["t"] > settle["t"]):
@@ -141,10 +142,10 @@ def pauses(res) -> np.ndarray:
     if res.info.get("pause_events"):
         typ = np.asarray(res.events.get("type", []))
         te = np.asarray(res.events.get("t", []))
-        sel = (typ == K.EV_PAUSE) | (typ == K.EV_RESUME)
+        sel = (typ == L.EV_PAUSE) | (typ == L.EV_RESUME)
         out, start = [], (w0["t"] if w0["paused_now"] else None)
         for ty, tt in zip(typ[sel], te[sel], strict=True):
-            if ty == K.EV_PAUSE:
+            if ty == L.EV_PAUSE:
                 start = max(float(tt), w0["t"])
             elif start is not None:
                 if tt > w0["t"]:

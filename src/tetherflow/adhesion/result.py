@@ -16,7 +16,7 @@ from .._version import __version__
 from ..result import check_data, parts_checksum, parts_netcdf_bytes, parts_to_xarray, read_netcdf
 from ..scenario import Scenario, flatten
 from . import defaults as D
-from . import kernel as K
+from . import layout as L
 
 #: Units and descriptions of the trajectory columns (SI; angle and omega in the rolling sense).
 SERIES = {
@@ -55,16 +55,16 @@ BOND_COLUMNS = {
 }
 STATUSES = ("ok", "invalid")
 #: Status codes of a run stopped because it left a model's range grossly (the reason comes from its diagnostics).
-_STOPPED_INVALID = (K.ST_REYNOLDS, K.ST_LIFT, K.ST_THINGAP)
-STOP_REASONS = {K.ST_DONE: "time_limit", K.ST_HEIGHT: "stop_height", K.ST_UNBOUND: "unbound"}
+_STOPPED_INVALID = (L.ST_REYNOLDS, L.ST_LIFT, L.ST_THINGAP)
+STOP_REASONS = {L.ST_DONE: "time_limit", L.ST_HEIGHT: "stop_height", L.ST_UNBOUND: "unbound"}
 
 _INVALID = {
-    K.ST_GAP: "gap: the gap closed at the smallest step (the repulsion cannot hold the cell; use a repulsion, or a "
+    L.ST_GAP: "gap: the gap closed at the smallest step (the repulsion cannot hold the cell; use a repulsion, or a "
               "larger numerics.min_step_s)",
-    K.ST_NONFINITE: "non_finite: the integration produced non-finite values; the numbers of this run are not usable",
-    K.ST_STEPLIMIT: "steps: the run reached numerics.max_steps before its end",
-    K.ST_BONDCAP: "bonds: more simultaneous bonds than the bond table holds",
-    K.ST_TILES: "ligands: a wall tile held more ligands than the cache can (a Poisson tail beyond 1e-12): the wall "
+    L.ST_NONFINITE: "non_finite: the integration produced non-finite values; the numbers of this run are not usable",
+    L.ST_STEPLIMIT: "steps: the run reached numerics.max_steps before its end",
+    L.ST_BONDCAP: "bonds: more simultaneous bonds than the bond table holds",
+    L.ST_TILES: "ligands: a wall tile held more ligands than the cache can (a Poisson tail beyond 1e-12): the wall "
                 "would be biased",
 }
 
@@ -78,10 +78,10 @@ def _bond_table(ev: np.ndarray, start_bonds, rorig_of_start) -> dict:
         rows.append([n, ri, 0.0, math.nan, gx, gz, math.nan, math.nan, math.nan, math.nan])
     for e in ev:
         typ, t, s = int(e[0]), e[1], int(e[2])
-        if typ == K.EV_FORM:
+        if typ == L.EV_FORM:
             serial[s] = len(rows)
             rows.append([s, e[3], t, math.nan, e[4], e[5], e[6], math.nan, math.nan, e[8]])
-        elif typ == K.EV_RUPT and s in serial:
+        elif typ == L.EV_RUPT and s in serial:
             r = rows[serial[s]]
             r[3], r[7], r[8] = t, e[6], e[7]
     arr = np.array(rows, dtype=float).reshape(-1, len(BOND_COLUMNS))
@@ -93,7 +93,7 @@ class AdhesionResult:
     """The outcome of one many-bond run (the analogue of :class:`tetherflow.Trajectory`).
 
     data : trajectory columns (:data:`SERIES`), sampled every ``numerics.sample_interval_s`` plus the final state.
-    events : the event log, columns of :data:`tetherflow.adhesion.kernel.EVENT_COLUMNS` (type 0 formation,
+    events : the event log, columns of :data:`tetherflow.adhesion.layout.EVENT_COLUMNS` (type 0 formation,
         1 rupture, 2 switch of bound state), in time order.
     bonds : one row per bond (:data:`BOND_COLUMNS`).
     receptor_positions : body-frame sites (count, 3), m.
@@ -118,9 +118,9 @@ class AdhesionResult:
 
     @classmethod
     def build(cls, *, data, events, scenario, spec, seed, status_code, info, final_bonds, receptor_positions):
-        d = {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(K.ROW_COLUMNS)}
+        d = {name: np.ascontiguousarray(data[:, j]) for j, name in enumerate(L.ROW_COLUMNS)}
         d["n_bonds"] = d["n_bonds"].astype(np.int64)
-        ev = {name: np.ascontiguousarray(events[:, j]) for j, name in enumerate(K.EVENT_COLUMNS)}
+        ev = {name: np.ascontiguousarray(events[:, j]) for j, name in enumerate(L.EVENT_COLUMNS)}
         bonds = _bond_table(events, spec.start.bonds, None)
         invalid = []
         if status_code in _INVALID:
