@@ -251,8 +251,8 @@ def test_markov_initial_state_and_fimh_runs():
 
 def _formation_case(name, kind):
     """Kernel numbers of the linker and bond: (code, k, rest, length_min, kbt, ulogk0, ua, ub, lk0, reach)."""
-    from tetherflow.adhesion.engine import linker_numbers
     from tetherflow.adhesion.kinetics import unbinding_terms
+    from tetherflow.adhesion.linker import linker_numbers
 
     spec = _held_spec(BONDS[name], [REST], duration=1.0)
     spec = spec.replace(linker=ad.Linker(kind=kind, stiffness_n_per_m=SIGMA, rest_length_m=REST))

@@ -15,11 +15,12 @@ force, added mass, inertia and time-dependent shear as switches (Hammer & Apte 1
 User guide: docs/adhesion.md.
 """
 
-from .engine import linker_numbers, run_adhesion, simulate_adhesion
+from .diagram import state_diagram
+from .engine import run_adhesion, simulate_adhesion
 from .file import ADHESION_KEYS, parse_adhesion
 from .hydro import free_motion, free_velocity
-from .kinetics import formation_rate
-from .outcomes import OUTCOMES, SUMMARY_QUANTITIES, classify, state_diagram, summarize
+from .linker import formation_rate, linker_numbers
+from .outcomes import OUTCOMES, SUMMARY_QUANTITIES, classify, summarize
 from .presets import psgl1_eselectin_scenario, psgl1_eselectin_spec, single_tether_case, type1_pili_spec
 from .result import AdhesionResult
 from .spec import (

@@ -270,16 +270,3 @@ def unbinding_terms(bond):
     ua = np.array([r[1] for r in rows], dtype=float)
     ub = np.array([r[2] for r in rows], dtype=float)
     return ulogk0, ua, ub, float(log_unbinding(0.0, ulogk0, ua, ub))
-
-
-def formation_rate(spec, length_m):
-    """k_on(l) (1/s) of the spec's linker and bond at base-ligand distance(s) ``length_m`` (vectorised; module doc)."""
-    from .engine import linker_numbers
-
-    ln = linker_numbers(spec)
-    ulogk0, ua, ub, lk0 = unbinding_terms(spec.kinetics.bond)
-    lengths = np.asarray(length_m, dtype=float)
-    out = np.array([spec.kinetics.on_rate_1_s * math.exp(log_formation_factor(
-        float(v), ln["code"], ln["k"], ln["rest"], ln["length_min"], spec.kinetics.kbt_j, ulogk0, ua, ub, lk0))
-        for v in lengths.ravel()]).reshape(lengths.shape)
-    return float(out) if out.ndim == 0 else out

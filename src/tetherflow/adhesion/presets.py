@@ -61,8 +61,7 @@ def _pair_rate_for(continuum_rate_1_s, spec: AdhesionSpec) -> float:
     """The per-pair on-rate that gives a receptor at the rest height above a Poisson wall the same mean formation
     rate as the continuum model: k_pair = k_continuum / (density x integral of the formation factor over the wall)
     [derived]."""
-    from .engine import linker_numbers
-    from .kinetics import formation_rate
+    from .linker import formation_rate, linker_numbers
 
     ln = linker_numbers(spec)
     s0 = spec.linker.rest_length_m
