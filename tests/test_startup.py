@@ -180,7 +180,7 @@ def test_netcdf_written_without_xarray_reads_back_as_xarrays(tmp_path):
     writes from Run.to_xarray() (variables, values, attributes, encodings)."""
     import xarray as xr
 
-    from tetherflow.result import write_netcdf
+    from tetherflow._io import write_netcdf
     from tetherflow.run import run_file
     from tetherflow.scenario_file import example_text, loads
 
@@ -261,7 +261,7 @@ def test_many_bond_netcdf_written_without_xarray_reads_back_as_xarrays(tmp_path)
     import xarray as xr
 
     from tetherflow import adhesion as ad
-    from tetherflow.result import write_netcdf
+    from tetherflow._io import write_netcdf
 
     res = ad.simulate_adhesion(ad.psgl1_eselectin_scenario("100 1/s"),
                                ad.psgl1_eselectin_spec(duration_s=0.02, receptors=200), seed=3)

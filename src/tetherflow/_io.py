@@ -1,5 +1,6 @@
 """Writing files so that nothing half-written is ever left behind: the one home of atomic writes, output-path
-checks and CSV tables.
+checks, CSV tables and the netCDF writer of every result file (:class:`NetcdfResult`: provenance attributes, the
+data checksum, h5netcdf directly).
 
 Every output (netCDF, CSV, TOML, PNG/PDF/SVG, sweep batches, zarr folders) is written to a temporary name beside
 its target and renamed into place; on any failure the temporary is removed. Temporaries are named
@@ -16,6 +17,7 @@ import contextlib
 import contextvars
 import errno
 import io
+import json
 import os
 import re
 import shutil
@@ -340,3 +342,133 @@ def check_target(path, option: str = "output", *, folder_ok: bool = False) -> Pa
 def temp_folder(parent, prefix: str) -> Path:
     """A new private folder under ``parent`` (for work files that must never be mistaken for outputs)."""
     return Path(tempfile.mkdtemp(dir=parent, prefix=prefix))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# netCDF: the one writer of every result file (a single-tether trajectory and run, a many-bond run)
+# ---------------------------------------------------------------------------------------------------------------
+
+
+def array_checksum(arrays: dict) -> str:
+    """sha256 of name -> array (names, dtypes, shapes and bytes, in name order): the ``data_sha256`` of a result
+    file (:func:`data_checksum`). Strings are hashed at the width of their longest (fixed-width, object or numpy's
+    variable-width strings alike), so a file hashes the same however a reader returns them."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        if a.dtype.kind in "UOT":  # strings at their shortest width: as written, or as netCDF / zarr read them back
+            a = np.ascontiguousarray(a.astype(object).astype(str))
+        h.update(name.encode())
+        h.update(str(a.dtype).encode())
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def data_checksum(ds) -> str:
+    """sha256 of every data variable and coordinate of a Dataset (:func:`array_checksum`): stored in result files
+    and checked when they are read, so a damaged file is refused, not used."""
+    return array_checksum({str(name): ds[name].values for name in ds.variables})
+
+
+def parts_checksum(data_vars: dict, coords: dict) -> str:
+    """:func:`data_checksum` of the Dataset these pieces make, computed from the arrays themselves."""
+    return array_checksum({name: arr for name, (_, arr, _) in {**data_vars, **coords}.items()})
+
+
+def sealed(data_vars: dict, coords: dict, attrs: dict) -> tuple[dict, dict, dict]:
+    """The pieces of a result file with the checksum of their data set as the attribute ``data_sha256`` (last,
+    unless ``attrs`` holds it already: then in its place)."""
+    attrs["data_sha256"] = parts_checksum(data_vars, coords)
+    return data_vars, coords, attrs
+
+
+def param_attrs(flat: dict, *, containers_as_json: bool = False) -> dict:
+    """The ``param.<key>`` attributes of a result file from flat key -> value parameters (every parameter of the
+    run, as used): None as ``"none"``, booleans as 0 / 1; lists, tuples and dicts as JSON with
+    ``containers_as_json`` (else as they are: netCDF arrays)."""
+    from ._util import plain
+
+    out = {}
+    for k, v in flat.items():
+        if v is None:
+            v = "none"
+        elif isinstance(v, bool):
+            v = int(v)
+        elif containers_as_json and isinstance(v, list | tuple | dict):
+            v = json.dumps(plain(v))
+        out[f"param.{k}"] = v
+    return out
+
+
+def parts_to_xarray(data_vars: dict, coords: dict, attrs: dict):
+    """An xarray Dataset of a result's pieces (:meth:`NetcdfResult.netcdf_parts`)."""
+    import xarray as xr  # (imported here: ~0.7 s, and a simulation does not need it)
+
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def netcdf_bytes(ds) -> bytes:
+    """A Dataset encoded as netCDF4 (h5netcdf) in memory: written to disk with plain file I/O afterwards, so a full
+    disk or a file-size limit is a clean OSError, never a crash inside the HDF5 library."""
+    import dask  # (imported here: dask, like xarray, takes ~0.5 s to import and most commands never need it)
+
+    with dask.config.set(scheduler="synchronous"):  # an in-memory target must not look for a distributed lock
+        return bytes(ds.to_netcdf(engine="h5netcdf"))
+
+
+def parts_netcdf_bytes(data_vars: dict, coords: dict, attrs: dict) -> bytes:
+    """The netCDF4 file xarray writes for ``parts_to_xarray(data_vars, coords, attrs)`` (h5netcdf engine), written
+    by h5netcdf directly (xarray and dask take ~1 s to import, h5netcdf ~0.1 s): the same variables in the same
+    order, the same dimensions in the same order, dtypes, attributes and dimension scales, a ``_FillValue`` of NaN
+    on floating-point variables as xarray's default encoding adds (tests/test_startup.py reads both back with
+    xarray and compares them). Variables other than numeric arrays go through xarray (:func:`netcdf_bytes`)."""
+    variables = {name: ((dims,) if isinstance(dims, str) else tuple(dims), np.asarray(arr), var_attrs)
+                 for name, (dims, arr, var_attrs) in {**data_vars, **coords}.items()}
+    if not all(arr.dtype.kind in "fiu" and arr.ndim == len(dims) for dims, arr, _ in variables.values()):
+        return netcdf_bytes(parts_to_xarray(data_vars, coords, attrs))
+    import h5netcdf
+
+    sizes = {}
+    for dims, arr, _ in variables.values():  # (in order of first use, as xarray creates them)
+        for dim, n in zip(dims, arr.shape, strict=True):
+            sizes.setdefault(dim, n)
+    buf = io.BytesIO()
+    with h5netcdf.File(buf, "w") as f:
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        f.dimensions = sizes
+        for name, (dims, arr, var_attrs) in variables.items():
+            fill = {"fillvalue": np.nan} if arr.dtype.kind == "f" else {}
+            var = f.create_variable(name, dims, dtype=arr.dtype, **fill)
+            if arr.size:
+                var[...] = arr
+            for k, v in var_attrs.items():
+                var.attrs[k] = v
+    return buf.getvalue()
+
+
+def write_netcdf(ds, path) -> Path:
+    """Write a Dataset to a netCDF file atomically (no partial output on any failure)."""
+    return write_bytes(path, netcdf_bytes(ds))
+
+
+class NetcdfResult:
+    """The base of every result written as one netCDF file: a subclass says what the file holds,
+    :meth:`netcdf_parts` (data variables and coordinates, each ``name -> (dimension(s), array, attributes)``, and
+    the provenance attributes, :func:`sealed` with the data checksum); the Dataset and the file follow from them,
+    the file written by h5netcdf directly (:func:`parts_netcdf_bytes`: the file xarray would write) and
+    atomically (no partial file on any failure)."""
+
+    def netcdf_parts(self) -> tuple[dict, dict, dict]:
+        raise NotImplementedError
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` of :meth:`netcdf_parts`: units on every variable, provenance attributes."""
+        return parts_to_xarray(*self.netcdf_parts())
+
+    def to_netcdf(self, path) -> Path:
+        """Write :meth:`netcdf_parts` to netCDF atomically, by h5netcdf directly (no xarray import)."""
+        return write_bytes(path, parts_netcdf_bytes(*self.netcdf_parts()))

@@ -159,13 +159,14 @@ def check_figure_output(path, option: str = "--output") -> tuple[Path, str]:
     return check_output(path, ext, option), FIGURE_FORMATS[ext]
 
 
-def new_figure(width_in: float, height_in: float, dpi: int = 120):
+def new_figure(width_in: float, height_in: float, dpi: int = 120, layout: str | None = "constrained"):
     """A ``Figure`` with an Agg canvas (no pyplot state) and constrained layout, which keeps legends placed
-    outside the axes on the page; call it inside :func:`style`."""
+    outside the axes on the page; call it inside :func:`style`. ``layout=None``: no layout engine (the figure
+    places its axes itself, e.g. by ``tight_layout``)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg  # (imported here: matplotlib takes ~0.3 s)
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width_in, height_in), dpi=dpi, layout="constrained")
+    fig = Figure(figsize=(width_in, height_in), dpi=dpi, layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -210,11 +211,11 @@ def footer(fig, lines, legend=None) -> None:
         fig.get_layout_engine().set(rect=(0, height, 1, 1 - height))
 
 
-def image_metadata(description, title: str = "") -> dict:
-    """Metadata for an image file: the package version (``Software``) and a JSON ``Description`` (the scenario
-    or the figure's parameters); :func:`tetherflow._io.save_figure` puts it in PNG text chunks or the PDF/SVG
-    document information."""
-    meta = {"Software": f"tetherflow {__version__}",
+def image_metadata(description, title: str = "", version: str | None = None) -> dict:
+    """Metadata for an image file: the package version (``Software``; ``version``: that of the result drawn, if
+    not this one) and a JSON ``Description`` (the scenario or the figure's parameters);
+    :func:`tetherflow._io.save_figure` puts it in PNG text chunks or the PDF/SVG document information."""
+    meta = {"Software": f"tetherflow {__version__ if version is None else version}",
             "Description": description if isinstance(description, str) else json.dumps(description)}
     if title:
         meta["Title"] = title

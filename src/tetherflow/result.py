@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -11,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import csv_text, write_bytes, write_text
+from ._io import NetcdfResult, csv_text, data_checksum, param_attrs, sealed, write_text
 from ._util import plain as _plain
 from ._version import __version__
 from .bonds import bond_from_dict
@@ -51,7 +50,7 @@ RESULT_KINDS = {TRAJECTORY_TITLE: "run result", ADHESION_TITLE: "many-bond resul
 
 
 @dataclass
-class Trajectory:
+class Trajectory(NetcdfResult):
     """The time series of one run and why it stopped (the analogue of scipy's OdeResult).
 
     Attributes
@@ -167,12 +166,7 @@ class Trajectory:
             "scenario_json": json.dumps(self.scenario.to_dict()),
             "info_json": json.dumps(self.info),
         }
-        for k, v in flatten(self.scenario.used_dict()).items():  # the values used (a default rule resolved)
-            if v is None:
-                v = "none"
-            elif isinstance(v, bool):
-                v = int(v)
-            attrs[f"param.{k}"] = v
+        attrs.update(param_attrs(flatten(self.scenario.used_dict())))  # the values used (a default rule resolved)
         return attrs
 
     def netcdf_parts(self) -> tuple[dict, dict, dict]:
@@ -189,17 +183,7 @@ class Trajectory:
         attrs = self.attrs()
         if self.bond is not None:
             attrs["survival_bond_json"] = json.dumps(_plain(self.bond.to_dict()))
-        attrs["data_sha256"] = parts_checksum(data_vars, coords)
-        return data_vars, coords, attrs
-
-    def to_xarray(self):
-        """An ``xarray.Dataset`` on dimension ``time`` with units on every variable and provenance attributes."""
-        return parts_to_xarray(*self.netcdf_parts())
-
-    def to_netcdf(self, path) -> Path:
-        """Write to netCDF atomically (a failed write leaves no partial file behind), by h5netcdf directly: the
-        file xarray would write (:func:`parts_netcdf_bytes`), without xarray's import."""
-        return write_bytes(path, parts_netcdf_bytes(*self.netcdf_parts()))
+        return sealed(data_vars, coords, attrs)
 
     def csv_comments(self) -> list[str]:
         """The provenance lines of a CSV export (version, preset, stop, status, warnings, the scenario)."""
@@ -247,65 +231,6 @@ class Trajectory:
     @classmethod
     def from_netcdf(cls, path) -> Trajectory:
         return cls.from_xarray(read_netcdf(path, plain=True))
-
-
-def netcdf_bytes(ds) -> bytes:
-    """A Dataset encoded as netCDF4 (h5netcdf) in memory: written to disk with plain file I/O afterwards, so a full
-    disk or a file-size limit is a clean OSError, never a crash inside the HDF5 library."""
-    import dask  # (imported here: dask, like xarray, takes ~0.5 s to import and most commands never need it)
-
-    with dask.config.set(scheduler="synchronous"):  # an in-memory target must not look for a distributed lock
-        return bytes(ds.to_netcdf(engine="h5netcdf"))
-
-
-def parts_to_xarray(data_vars: dict, coords: dict, attrs: dict):
-    """An xarray Dataset of :meth:`Trajectory.netcdf_parts`' pieces."""
-    import xarray as xr  # (imported here: ~0.7 s, and a simulation does not need it)
-
-    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
-
-
-def parts_checksum(data_vars: dict, coords: dict) -> str:
-    """:func:`data_checksum` of the Dataset these pieces make, computed from the arrays themselves."""
-    return _checksum({name: arr for name, (_, arr, _) in {**data_vars, **coords}.items()})
-
-
-def parts_netcdf_bytes(data_vars: dict, coords: dict, attrs: dict) -> bytes:
-    """The netCDF4 file xarray writes for ``parts_to_xarray(data_vars, coords, attrs)`` (h5netcdf engine), written
-    by h5netcdf directly (xarray and dask take ~1 s to import, h5netcdf ~0.1 s): the same variables in the same
-    order, the same dimensions in the same order, dtypes, attributes and dimension scales, a ``_FillValue`` of NaN
-    on floating-point variables as xarray's default encoding adds (tests/test_startup.py reads both back with
-    xarray and compares them). Variables other than numeric arrays go through xarray (:func:`netcdf_bytes`)."""
-    variables = {name: ((dims,) if isinstance(dims, str) else tuple(dims), np.asarray(arr), var_attrs)
-                 for name, (dims, arr, var_attrs) in {**data_vars, **coords}.items()}
-    if not all(arr.dtype.kind in "fiu" and arr.ndim == len(dims) for dims, arr, _ in variables.values()):
-        return netcdf_bytes(parts_to_xarray(data_vars, coords, attrs))
-    import io
-
-    import h5netcdf
-
-    sizes = {}
-    for dims, arr, _ in variables.values():  # (in order of first use, as xarray creates them)
-        for dim, n in zip(dims, arr.shape, strict=True):
-            sizes.setdefault(dim, n)
-    buf = io.BytesIO()
-    with h5netcdf.File(buf, "w") as f:
-        for k, v in attrs.items():
-            f.attrs[k] = v
-        f.dimensions = sizes
-        for name, (dims, arr, var_attrs) in variables.items():
-            fill = {"fillvalue": np.nan} if arr.dtype.kind == "f" else {}
-            var = f.create_variable(name, dims, dtype=arr.dtype, **fill)
-            if arr.size:
-                var[...] = arr
-            for k, v in var_attrs.items():
-                var.attrs[k] = v
-    return buf.getvalue()
-
-
-def write_netcdf(ds, path) -> Path:
-    """Write a Dataset to a netCDF file atomically (no partial output on any failure)."""
-    return write_bytes(path, netcdf_bytes(ds))
 
 
 def check_result(ds, where: str = "the file") -> None:
@@ -461,28 +386,6 @@ def read_netcdf(path, *, plain: bool = False):
                                       .split())) from None
     check_result(ds, where)
     return ds
-
-
-def data_checksum(ds) -> str:
-    """sha256 of every data variable and coordinate of a Dataset (names, dtypes, shapes and bytes, in name order):
-    stored in result files and checked when they are read, so a damaged file is refused, not used. Strings are
-    hashed at the width of their longest (fixed-width, object or numpy's variable-width strings alike), so a file
-    hashes the same however a reader returns them."""
-    return _checksum({str(name): ds[name].values for name in ds.variables})
-
-
-def _checksum(arrays: dict) -> str:
-    """:func:`data_checksum` of name -> array."""
-    h = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        if a.dtype.kind in "UOT":  # strings at their shortest width: as written, or as netCDF / zarr read them back
-            a = np.ascontiguousarray(a.astype(object).astype(str))
-        h.update(name.encode())
-        h.update(str(a.dtype).encode())
-        h.update(str(a.shape).encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
 
 
 def check_data(ds) -> None:

@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ._io import csv_text, write_bytes, write_text
+from ._io import NetcdfResult, csv_text, sealed, write_text
 from .bonds import MAX_BOND_FORCE_N, Bond, bond_from_dict, bond_to_dict
 from .columns import ADDED
 from .datasets.fitted import fitted_note
 from .engine import simulate
-from .result import Trajectory, parts_checksum, parts_netcdf_bytes, parts_to_xarray, read_netcdf
+from .result import Trajectory, read_netcdf
 from .scenario import Scenario
 from .scenario_file import ScenarioFile
 from .validation import ParameterError
@@ -154,7 +154,7 @@ class SurvivalBand:
 
 
 @dataclass
-class Run:
+class Run(NetcdfResult):
     """One simulated scenario file: what was asked (``spec``) and what came out (``trajectory``, with the bond's
     survival when the file has a bond)."""
 
@@ -262,18 +262,7 @@ class Run:
                                    {"units": "1", "long_name": f"{end} end of the {100 * b.level:g} % band of the "
                                     f"survival (from {b.source}; it leaves out {b.leaves_out})"})
         attrs.update(self.attrs())
-        attrs["data_sha256"] = parts_checksum(data_vars, coords)
-        return data_vars, coords, attrs
-
-    def to_xarray(self):
-        """The trajectory's Dataset plus the attributes of :meth:`attrs` (the ``survival`` variable carries the
-        bond's provenance tag)."""
-        return parts_to_xarray(*self.netcdf_parts())
-
-    def to_netcdf(self, path) -> Path:
-        """Write netCDF atomically (a failure leaves no file), by h5netcdf directly
-        (:func:`~tetherflow.result.parts_netcdf_bytes`: the file xarray would write)."""
-        return write_bytes(path, parts_netcdf_bytes(*self.netcdf_parts()))
+        return sealed(data_vars, coords, attrs)
 
     def to_csv(self, path, *, units: str = "si") -> Path:
         """The time series (and survival) as CSV: provenance in ``#`` lines, a ``#`` line of units, and a header of

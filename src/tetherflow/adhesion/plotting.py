@@ -1,7 +1,9 @@
 """A picture of one many-bond run: path and velocity (with the state shaded), rotation, bonds, gap.
 
 :func:`draw_adhesion` returns a matplotlib ``Figure`` (Agg canvas, no pyplot state); :func:`plot_adhesion` writes it
-(PNG, PDF or SVG) atomically, with the version and parameters in the file's metadata.
+(PNG, PDF or SVG) atomically, with the version and parameters in the file's metadata. The figure, its metadata and
+the axis labels of a state diagram come from the helpers of :mod:`tetherflow.plotting`, the one home of the
+figures' style.
 """
 
 from __future__ import annotations
@@ -12,20 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from .._io import check_output, save_figure
+from ..plotting import apply_title, axis_label, axis_words, image_metadata, new_figure
 from ..validation import ParameterError
 from .result import AdhesionResult
 
 #: Colours of the per-sample states (result.SERIES["state"]).
 STATE_COLOURS = {0: ("#ffffff", "free"), 1: ("#fde0b6", "bound, moving"), 2: ("#f4a6a6", "bound, paused")}
-
-
-def _new_figure(width, height):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width, height), dpi=120)
-    FigureCanvasAgg(fig)
-    return fig
 
 
 def _shade_states(ax, t, state):
@@ -51,7 +45,7 @@ def draw_adhesion(res: AdhesionResult, notes=()):
     t = np.asarray(d["t"])
     state = np.asarray(d.get("state", np.zeros(t.size, dtype=int)))
     a = res.scenario.cell.radius_m
-    fig = _new_figure(9.5, 8.0)
+    fig = new_figure(9.5, 8.0, layout=None)
     axs = fig.subplots(4, 1, sharex=False)
     ax = axs[0]
     _shade_states(ax, t, state)
@@ -101,16 +95,12 @@ def draw_adhesion(res: AdhesionResult, notes=()):
 def plot_adhesion(res: AdhesionResult, path=None, notes=(), title: str | None = None):
     """Draw the run (:func:`draw_adhesion`) and, with ``path`` (.png, .pdf or .svg), write it atomically; returns
     the path, or the Figure without one. ``title`` replaces the figure's title ("" for none)."""
-    from ..plotting import apply_title
-
     if path is not None:
         path = check_output(path, (".png", ".pdf", ".svg"), "output")
     fig = apply_title(draw_adhesion(res, notes), title)
     if path is None:
         return fig
-    meta = {"Software": f"tetherflow {res.version}", "Description": json.dumps({"seed": res.seed,
-                                                                                  "summary": res.summary()},
-                                                                                 default=str)}
+    meta = image_metadata(json.dumps({"seed": res.seed, "summary": res.summary()}, default=str), version=res.version)
     p = Path(path)
     return save_figure(fig, [(p, p.suffix.lower().lstrip("."))], meta)[0]
 
@@ -167,8 +157,6 @@ def _outcome_grid(ds, x, y):
 
 
 def _label(ds, d):
-    from ..plotting import axis_label, axis_words
-
     return axis_label(axis_words(d), ds[d].attrs.get("units", "") if ds[d].attrs.get("units") != "1" else "")
 
 
@@ -187,7 +175,7 @@ def draw_state_diagram(ds, x=None, y=None, notes=()):
     names += unknown
     colours = list(OUTCOME_COLOURS.values()) + ["#ffff00"] * len(unknown)
     codes = np.vectorize(names.index)(grid).astype(float)
-    fig = _new_figure(6.4, 4.8)
+    fig = new_figure(6.4, 4.8, layout=None)
     ax = fig.subplots()
     ax.pcolormesh(np.arange(len(xv) + 1) - 0.5, np.arange(len(yv) + 1) - 0.5, codes,
                   cmap=ListedColormap(colours), vmin=-0.5, vmax=len(names) - 0.5, edgecolors="0.7", linewidth=0.5)
@@ -220,7 +208,6 @@ def plot_state_diagram(ds, path=None, x=None, y=None, notes=(), title: str | Non
         fig.axes[0].set_title(title, fontsize=10)
     if path is None:
         return fig
-    meta = {"Software": f"tetherflow {ds.attrs.get('tetherflow_version', '')}",
-            "Description": json.dumps({"dims": [str(d) for d in ds.dims]})}
+    meta = image_metadata({"dims": [str(d) for d in ds.dims]}, version=ds.attrs.get("tetherflow_version", ""))
     p = Path(path)
     return save_figure(fig, [(p, p.suffix.lower().lstrip("."))], meta)[0]

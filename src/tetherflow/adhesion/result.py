@@ -10,10 +10,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import constants as C
-from .._io import write_bytes
+from .._io import NetcdfResult, param_attrs, sealed
 from .._util import plain
 from .._version import __version__
-from ..result import check_data, parts_checksum, parts_netcdf_bytes, parts_to_xarray, read_netcdf
+from ..result import check_data, read_netcdf
 from ..scenario import Scenario, flatten
 from . import defaults as D
 from . import layout as L
@@ -89,7 +89,7 @@ def _bond_table(ev: np.ndarray, start_bonds, rorig_of_start) -> dict:
 
 
 @dataclass
-class AdhesionResult:
+class AdhesionResult(NetcdfResult):
     """The outcome of one many-bond run (the analogue of :class:`tetherflow.Trajectory`).
 
     data : trajectory columns (:data:`SERIES`), sampled every ``numerics.sample_interval_s`` plus the final state.
@@ -223,24 +223,14 @@ class AdhesionResult:
             "info_json": json.dumps(plain(self.info)),
             "summary_json": json.dumps(plain(self.summary())),
         }
-        for k, v in flatten({"scenario": self.scenario.to_dict(), "adhesion": self.spec.to_dict()}).items():
-            if v is None:
-                v = "none"
-            elif isinstance(v, bool):
-                v = int(v)
-            elif isinstance(v, list | tuple | dict):
-                v = json.dumps(plain(v))
-            attrs[f"param.{k}"] = v
+        attrs.update(param_attrs(flatten({"scenario": self.scenario.to_dict(), "adhesion": self.spec.to_dict()}),
+                                 containers_as_json=True))
         return attrs
 
-    def to_xarray(self):
-        """An xarray Dataset: the trajectory on ``time``, the event log on ``event``, the bond table on ``bond``,
-        the receptor sites on ``receptor``; units on every variable; provenance attributes."""
-        return parts_to_xarray(*self.netcdf_parts())
-
     def netcdf_parts(self) -> tuple[dict, dict, dict]:
-        """What :meth:`to_xarray` holds, without xarray: (data variables, coordinates, attributes), as
-        :meth:`tetherflow.result.Trajectory.netcdf_parts`."""
+        """What the file (and :meth:`~tetherflow._io.NetcdfResult.to_xarray`'s Dataset) holds: the trajectory on
+        ``time``, the event log on ``event``, the bond table on ``bond``, the receptor sites on ``receptor``; units
+        on every variable; provenance attributes (as :meth:`tetherflow.result.Trajectory.netcdf_parts`)."""
         coords = {"time": ("time", np.asarray(self.t), {"units": "s", "long_name": "time"})}
         dv = {}
         for name, arr in self.data.items():
@@ -256,14 +246,7 @@ class AdhesionResult:
         if self.receptor_positions is not None:
             dv["receptor_position"] = (("receptor", "xyz"), np.asarray(self.receptor_positions),
                                        {"units": "m", "long_name": "body-frame receptor sites"})
-        attrs = self.attrs()
-        attrs["data_sha256"] = parts_checksum(dv, coords)
-        return dv, coords, attrs
-
-    def to_netcdf(self, path):
-        """Write to netCDF atomically (no partial file on any failure), by h5netcdf directly
-        (:func:`tetherflow.result.parts_netcdf_bytes`: the file xarray would write)."""
-        return write_bytes(path, parts_netcdf_bytes(*self.netcdf_parts()))
+        return sealed(dv, coords, self.attrs())
 
     def to_csv(self, path, *, units: str = "si"):
         """The trajectory columns (:data:`SERIES`) as CSV, named as in the netCDF file (``time``, ``x``, ...) with a

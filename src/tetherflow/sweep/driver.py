@@ -15,10 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .._io import check_output, write_dir
+from .._io import check_output, data_checksum, write_dir, write_netcdf
 from .._util import plain as _plain
 from .._version import __version__
-from ..result import data_checksum, write_netcdf
 from ..validation import ParameterError, check_int
 from .plan import QUANTITIES, SweepPlan, pack_rows, plan_sweep, run_batch
 from .store import DirStore, MemoryStore
