@@ -14,6 +14,8 @@ import time
 import numpy as np
 
 from ..channel import check_fits
+from ..engine.packing import shear_table
+from ..engine.schemes import REGISTRY as SCHEMES
 from ..hydro.expsum import sqrt_kernel_modes
 from ..hydro.history import basset_prefactor
 from ..scenario import ChamberFlow, Scenario, model_code
@@ -221,7 +223,7 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
         P[L.P_FSS] = pil.plateau_force_n
     I = np.zeros(L.N_I, dtype=np.int64)  # noqa: E741
     I[L.I_MOTION] = MOTIONS.index(spec.motion)
-    I[L.I_SCHEME] = 1 if num.scheme == "bdf2" else 0
+    I[L.I_SCHEME] = 1 if SCHEMES[num.scheme].order >= 2 else 0  # the loop's switch: BDF2 after a first-order step
     I[L.I_LINKER] = ln["code"]
     I[L.I_LIGANDS] = lig_code
     I[L.I_REP] = spec.repulsion.kind != "none" and spec.repulsion.energy_j > 0
@@ -326,11 +328,7 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
         "rows": np.zeros((D.CHUNK_ROWS, L.N_ROW)), "nrows_arr": np.zeros(1, dtype=np.int64),
         "ev": np.zeros((D.CHUNK_EVENTS, L.N_EV)), "nev_arr": np.zeros(1, dtype=np.int64), "acc": acc,
     }
-    fl = scenario.flow
-    if fl.is_constant:
-        arrays["st"], arrays["sv"] = np.array([0.0]), np.array([fl.shear_rate_1_s])
-    else:
-        arrays["st"], arrays["sv"] = np.array(fl.times_s, dtype=float), np.array(fl.rates_1_s, dtype=float)
+    arrays["st"], arrays["sv"] = shear_table(scenario)
     info = {"linker": ln, "receptors_total": spec.receptors.count, "receptors_in_reach": int(nrec),
             "tile_side_m": side, "tile_slots": slots, "tile_capacity": cap, "n_exp_modes": m,
             "contact_half_width_m": contact}
