@@ -14,11 +14,11 @@ import time
 import numpy as np
 
 from ..channel import check_fits
-from ..engine.packing import shear_table
+from ..engine.packing import pack_forces, shear_table
 from ..engine.schemes import REGISTRY as SCHEMES
 from ..hydro.expsum import sqrt_kernel_modes
 from ..hydro.history import basset_prefactor
-from ..scenario import ChamberFlow, Scenario, model_code
+from ..scenario import ChamberFlow, Scenario
 from ..validation import ParameterError, check_int
 from . import defaults as D
 from . import layout as L
@@ -35,6 +35,12 @@ __all__ = ["check_case", "check_cost", "cost", "run_adhesion", "simulate_adhesio
 
 #: Largest seed accepted (the streams are 64-bit).
 SEED_MAX = 2**63 - 1
+
+
+#: Where the many-bond loop reads the force model's switches and model choices (engine.packing.pack_forces).
+FORCE_SWITCHES = {"parallel": L.I_PAR, "normal": L.I_NORM, "lift": L.I_LIFT, "buoyancy": L.I_BUOY, "basset": L.I_BASSET,
+                  "basset_integrand": L.I_BINT, "basset_wall": L.I_BWALL, "inertia": L.I_INERTIA,
+                  "added_mass": L.I_ADDED}
 
 
 def _seeds(seed: int):
@@ -229,15 +235,7 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
     I[L.I_REP] = spec.repulsion.kind != "none" and spec.repulsion.energy_j > 0
     I[L.I_FORM] = spec.kinetics.formation
     I[L.I_RUPT] = spec.kinetics.rupture
-    I[L.I_PAR] = fm.parallel
-    I[L.I_NORM] = fm.normal
-    I[L.I_LIFT] = fm.lift
-    I[L.I_BUOY] = fm.buoyancy
-    I[L.I_BASSET] = fm.basset
-    I[L.I_BINT] = model_code("basset_integrand", fm.basset_integrand)
-    I[L.I_BWALL] = model_code("basset_wall", fm.basset_wall)
-    I[L.I_INERTIA] = fm.inertia
-    I[L.I_ADDED] = fm.added_mass
+    pack_forces(fm, I, FORCE_SWITCHES)
     I[L.I_NSTATES] = n_states
     I[L.I_DEFN] = defects[0]
     I[L.I_DEFT] = defects[1]

@@ -27,6 +27,21 @@ def shear_table(scenario: Scenario):
         return np.array([0.0]), np.array([fl.shear_rate_1_s])
     return np.array(fl.times_s, dtype=float), np.array(fl.rates_1_s, dtype=float)
 
+#: Where the single-tether loop reads each switch and model choice of the force model (:func:`pack_forces`).
+FORCE_FLAGS = {"parallel": K.F_PAR, "parallel_model": K.F_PARMODEL, "normal": K.F_NORM, "normal_model": K.F_NORMMODEL,
+               "lift": K.F_LIFT, "buoyancy": K.F_BUOY, "basset": K.F_BASSET, "basset_integrand": K.F_BINT,
+               "basset_wall": K.F_BWALL, "inertia": K.F_INERTIA, "added_mass": K.F_ADDED}
+
+
+def pack_forces(fm, flags, at: dict) -> None:
+    """Write the force model's switches (0 / 1) and model choices (their codes, :func:`tetherflow.scenario.model_code`)
+    into the switch vector ``flags`` of a loop, each ForceModel field named in ``at`` at its index there (the
+    single-tether loop's places: :data:`FORCE_FLAGS`; the many-bond loop names its own)."""
+    for name, i in at.items():
+        value = getattr(fm, name)
+        flags[i] = model_code(name, value) if isinstance(value, str) else value
+
+
 def pack(scenario: Scenario, dt: float, t_max: float):
     """(p, flags, tp): the parameter and switch vectors of the loop (indices in :mod:`tetherflow._codes`) and the
     tether's own parameter vector."""
@@ -52,19 +67,8 @@ def pack(scenario: Scenario, dt: float, t_max: float):
         p[K.P_HMIN] = min(adaptive_h_min(scenario, unit, t_max), dt)
         p[K.P_HMAX] = C.ADAPTIVE_MAX_STEP * min(unit, t_max)
         p[K.P_NMAX] = num.max_steps
-    fm = scenario.forces
     f = np.zeros(K.N_FLAGS, dtype=np.int64)
-    f[K.F_PAR] = fm.parallel
-    f[K.F_PARMODEL] = model_code("parallel_model", fm.parallel_model)
-    f[K.F_NORM] = fm.normal
-    f[K.F_NORMMODEL] = model_code("normal_model", fm.normal_model)
-    f[K.F_LIFT] = fm.lift
-    f[K.F_BUOY] = fm.buoyancy
-    f[K.F_BASSET] = fm.basset
-    f[K.F_BINT] = model_code("basset_integrand", fm.basset_integrand)
-    f[K.F_BWALL] = model_code("basset_wall", fm.basset_wall)
-    f[K.F_INERTIA] = fm.inertia
-    f[K.F_ADDED] = fm.added_mass
+    pack_forces(scenario.forces, f, FORCE_FLAGS)
     f[K.F_HIST] = model_code("history", num.history)
     f[K.F_ADAPTIVE] = num.adaptive
     f[K.F_KIND] = scenario.tether.CODE
