@@ -1,16 +1,14 @@
-"""The hazards and events of the many-bond loop: the formation rate of a free receptor site (its ligands within
-reach, and the one drawn for a new bond), the pieces its path in a step is cut into, the formation hazard
-integrated in closed form along that path, and the events fired at the end of an accepted step (the bonds' exits:
-switches of bound state and ruptures; formations). The bonds' exit hazards are :mod:`tetherflow.bonds.kernels`'
-(through :mod:`tetherflow.adhesion.kinetics`).
+"""The formation hazards of the many-bond loop: the formation rate of a free receptor site (its ligands within
+reach, and the one drawn for a new bond), the pieces its path in a step is cut into, and the formation hazard
+integrated in closed form along that path. The bonds' exit hazards are :mod:`tetherflow.bonds.kernels`' (through
+:mod:`tetherflow.adhesion.kinetics`).
 
 Kinetics over the accepted path: every bond's exact hazard for its force linear over the step, every free
 near-wall receptor's formation hazard integrated along its path (:func:`site_hazard`), each against its own Exp(1)
 threshold. A crossing inside the step cuts the step at the crossing time (located exactly for bonds, by bisection
-on the partial integral for formation) and the step is redone to there (:func:`tetherflow.adhesion.loop.run_chunk`),
-so each event happens at its own time with the mechanics up to it; then the event fires (:func:`fire_exits`: a
-rupture or a switch of state; :func:`fire_formations`: a formation to a ligand drawn with probability proportional
-to its rate, :func:`receptor_rate`).
+on the partial integral for formation) and the step is redone to there, so each event happens at its own time with
+the mechanics up to it; then the event fires in :func:`tetherflow.adhesion.loop.run_chunk` (a rupture, a switch of
+state, a formation to a ligand drawn with probability proportional to its rate, :func:`receptor_rate`).
 """
 
 from __future__ import annotations
@@ -19,40 +17,11 @@ import math
 
 from .._jit import jit
 from .geometry import ensure_tile, floor_div, site_position
-from .kinetics import (
-    bond_force_magnitude,
-    choose_exit,
-    formation_segment,
-    initial_state,
-    linker_energy_force,
-    log_formation_factor,
-    rng_exponential,
-    rng_uniform,
-)
+from .kinetics import formation_segment, log_formation_factor
 from .layout import (
-    BF_E,
-    BF_F,
-    BF_FMAX,
-    BF_GX,
-    BF_GZ,
-    BF_H,
-    BF_T,
-    BF_TFORM,
-    BF_U,
-    BI_K,
-    BI_REC,
-    BI_SERIAL,
-    BI_STATE,
-    BI_TX,
-    BI_TZ,
-    EV_FORM,
-    EV_RUPT,
-    EV_SWITCH,
     I_LIGANDS,
     I_LINKER,
     I_PER,
-    N_BF,
-    N_BI,
     P_DENS,
     P_FTOL,
     P_KBT,
@@ -64,13 +33,6 @@ from .layout import (
     P_REACH,
     P_TSIDE,
     P_WIN,
-    S_EVERBOUND,
-    S_NFORM,
-    S_NRUPT,
-    S_NSWITCH,
-    S_SERIAL,
-    ST_BONDCAP,
-    ST_RUNNING,
 )
 
 
@@ -287,145 +249,3 @@ def site_hazard(i, x0, y0, t0, dx, dy, dth, u, nsub, P, I, rho, phi, rz, ulogk0,
                     total += ds * formation_segment(la - rest + cor, lb - rest + cor, kind, k, rest, lmin, kbt,
                                                     ulogk0, ua, ub, lk0)
     return total
-
-
-@jit
-def fire_exits(t_new, xq, rupt_on, forced_kind, forced_idx, n_states, S, bi, bf, nb_arr, rbond, rH, rE, rorig, tag,
-               lbound, rng, src, dst, log_k0, ta, tb_, ev, nev_arr):
-    """Fire the exits of the bonds whose hazard reached its threshold at the end of the accepted step (t_new; xq
-    the centre's x then), and the one the step was cut for (forced_kind 1, bond forced_idx): each to the exit
-    drawn by :func:`~tetherflow.bonds.kernels.choose_exit`, a switch of bound state (a new threshold) or a rupture
-    (the ligand and the receptor freed, the last bond moved into its slot); each logged in ev. Returns (fired,
-    forced_kind, forced_idx), the forced bond's slot followed through the moves."""
-    fired = False
-    s = 0
-    while s < nb_arr[0]:
-        nb = nb_arr[0]
-        cross = rupt_on and bf[s, BF_H] >= bf[s, BF_E]
-        if forced_kind == 1 and forced_idx == s:
-            cross = rupt_on
-            forced_kind = -1
-        if not cross:
-            s += 1
-            continue
-        fired = True
-        st_old = bi[s, BI_STATE]
-        dest = choose_exit(st_old, bf[s, BF_F], rng_uniform(rng), src, dst, log_k0, ta, tb_)
-        i = bi[s, BI_REC]
-        e = nev_arr[0]
-        ev[e, 1] = t_new
-        ev[e, 2] = bi[s, BI_SERIAL]
-        ev[e, 3] = rorig[i]
-        ev[e, 4] = bf[s, BF_GX]
-        ev[e, 5] = bf[s, BF_GZ]
-        ev[e, 6] = xq
-        ev[e, 7] = bf[s, BF_F]
-        if dest < n_states:
-            ev[e, 0] = EV_SWITCH
-            ev[e, 8] = dest
-            nev_arr[0] += 1
-            bi[s, BI_STATE] = dest
-            bf[s, BF_H] = 0.0
-            bf[s, BF_E] = rng_exponential(rng)
-            S[S_NSWITCH] += 1.0
-            s += 1
-            continue
-        ev[e, 0] = EV_RUPT
-        ev[e, 8] = -1.0
-        nev_arr[0] += 1
-        S[S_NRUPT] += 1.0
-        # free the ligand and the receptor
-        if bi[s, BI_K] >= 0:
-            ns = tag.shape[0]
-            sx = bi[s, BI_TX] % ns
-            sz = bi[s, BI_TZ] % ns
-            if tag[sx, sz, 0] == bi[s, BI_TX] and tag[sx, sz, 1] == bi[s, BI_TZ]:
-                lbound[sx, sz, bi[s, BI_K]] = 0
-        rbond[i] = -1
-        rH[i] = 0.0
-        rE[i] = rng_exponential(rng)
-        last = nb - 1
-        if s != last:
-            for c in range(N_BI):
-                bi[s, c] = bi[last, c]
-            for c in range(N_BF):
-                bf[s, c] = bf[last, c]
-            rbond[bi[s, BI_REC]] = s
-            if forced_kind == 1 and forced_idx == last:
-                forced_idx = s
-        nb_arr[0] = last
-    return fired, forced_kind, forced_idx
-
-
-@jit
-def fire_formations(t_new, xq, yq, tq, fired, forced_kind, forced_idx, ncand, cand, P, I, S, rho, phi, rz, ulogk0, ua,
-                    ub, seed, tag, cnt, lig, lbound, bi, bf, nb_arr, rbond, rH, rE, rorig, tflags, tmp, rng, cdf0,
-                    kind, k_link, rest, ev, nev_arr, cap_ev):
-    """Form the bonds of the free near-wall sites (cand[:ncand]) whose formation hazard reached its threshold at
-    the end of the accepted step (configuration xq, yq, tq at t_new), and the one the step was cut for
-    (forced_kind 2, site forced_idx): each to a ligand drawn with probability proportional to its rate
-    (:func:`receptor_rate`), in the bound state drawn from cdf0, logged in ev; a site whose rate is zero there
-    draws a new threshold. Returns (status, fired, forced_kind): status ST_BONDCAP when the bond table is full, else
-    ST_RUNNING."""
-    for m in range(ncand):
-        i = cand[m]
-        if rbond[i] >= 0:
-            continue
-        cross = rH[i] >= rE[i]
-        if forced_kind == 2 and forced_idx == i:
-            cross = True
-            forced_kind = -1
-        if not cross:
-            continue
-        nb = nb_arr[0]
-        if nb >= bi.shape[0]:
-            return ST_BONDCAP, fired, forced_kind
-        tot, tx, tz, kj, gx, gz = receptor_rate(i, xq, yq, tq, P, I, rho, phi, rz, ulogk0, ua, ub, seed, tag,
-                                                cnt, lig, lbound, bi, nb, tflags, tmp, True,
-                                                rng_uniform(rng))
-        if tot <= 0.0 or (kj < 0 and I[I_LIGANDS] != 2):
-            rH[i] = 0.0
-            rE[i] = rng_exponential(rng)
-            continue
-        fired = True
-        s = nb
-        bi[s, BI_REC] = i
-        bi[s, BI_TX] = tx
-        bi[s, BI_TZ] = tz
-        bi[s, BI_K] = kj
-        bi[s, BI_SERIAL] = int(S[S_SERIAL])
-        S[S_SERIAL] += 1.0
-        bi[s, BI_STATE] = initial_state(cdf0, rng_uniform(rng))
-        bf[s, BF_GX] = gx
-        bf[s, BF_GZ] = gz
-        bf[s, BF_H] = 0.0
-        bf[s, BF_E] = rng_exponential(rng)
-        px, py, pz, rx, ry = site_position(xq, yq, tq, rho[i], phi[i], rz[i])
-        ell = math.sqrt((px - gx) ** 2 + py * py + (pz - gz) ** 2)
-        _, t0, _ = linker_energy_force(kind, k_link, rest, ell)
-        bf[s, BF_T] = t0
-        bf[s, BF_F] = bond_force_magnitude(kind, t0)
-        bf[s, BF_TFORM] = t_new
-        bf[s, BF_U] = 0.0
-        bf[s, BF_FMAX] = bf[s, BF_F]
-        if kj >= 0:
-            ns = tag.shape[0]
-            lbound[tx % ns, tz % ns, kj] = 1
-        rbond[i] = s
-        nb_arr[0] = nb + 1
-        S[S_EVERBOUND] = 1.0
-        S[S_NFORM] += 1.0
-        e = nev_arr[0]
-        ev[e, 0] = EV_FORM
-        ev[e, 1] = t_new
-        ev[e, 2] = bi[s, BI_SERIAL]
-        ev[e, 3] = rorig[i]
-        ev[e, 4] = gx
-        ev[e, 5] = gz
-        ev[e, 6] = xq
-        ev[e, 7] = bf[s, BF_F]
-        ev[e, 8] = bi[s, BI_STATE]
-        nev_arr[0] += 1
-        if nev_arr[0] + 4 >= cap_ev:
-            break
-    return ST_RUNNING, fired, forced_kind

@@ -1,7 +1,6 @@
 """The chunk loop of the many-bond dynamics: the accumulators of the motion and their snapshots, and
 :func:`run_chunk`, which steps the sphere (:func:`tetherflow.adhesion.mechanics.mech_step`), integrates the
-bonds' and the free sites' hazards over each step, cuts it at the first event and fires the events
-(:mod:`tetherflow.adhesion.hazards`).
+bonds' and the free sites' hazards over each step (:mod:`tetherflow.adhesion.hazards`) and fires the events.
 
 Adaptive steps: at most max_step; a near-wall receptor moves at most max_move window widths (checked after the step,
 which is redone smaller if it moved twice that); the gap changes by at most a tenth; steps grow by at most 2x.
@@ -22,13 +21,17 @@ from ..hydro.expsum import history_advance_o1, history_advance_o2
 from . import defaults as D
 from . import layout as L
 from .geometry import candidate_window, site_position
-from .hazards import fire_exits, fire_formations, site_hazard, site_subdivisions
+from .hazards import receptor_rate, site_hazard, site_subdivisions
 from .kinetics import (
     LINKER_HELIX,
     bond_force_magnitude,
+    choose_exit,
     exit_crossing,
     exit_hazard,
+    initial_state,
     linker_energy_force,
+    rng_exponential,
+    rng_uniform,
 )
 from .mechanics import bond_forces, helix_finish, helix_linearise, mech_step
 
@@ -475,16 +478,125 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
         if S[L.S_MINGAP] < D.GAP_INVALID_M:
             return L.ST_THINGAP
         # --- events ---------------------------------------------------------------------------------------------
-        fired, forced_kind, forced_idx = fire_exits(t_new, xq, rupt_on, forced_kind, forced_idx, n_states, S, bi, bf,
-                                                    nb_arr, rbond, rH, rE, rorig, tag, lbound, rng, src, dst, log_k0,
-                                                    ta, tb_, ev, nev_arr)
+        fired = False
+        s = 0
+        while s < nb_arr[0]:
+            nb = nb_arr[0]
+            cross = rupt_on and bf[s, L.BF_H] >= bf[s, L.BF_E]
+            if forced_kind == 1 and forced_idx == s:
+                cross = rupt_on
+                forced_kind = -1
+            if not cross:
+                s += 1
+                continue
+            fired = True
+            st_old = bi[s, L.BI_STATE]
+            dest = choose_exit(st_old, bf[s, L.BF_F], rng_uniform(rng), src, dst, log_k0, ta, tb_)
+            i = bi[s, L.BI_REC]
+            e = nev_arr[0]
+            ev[e, 1] = t_new
+            ev[e, 2] = bi[s, L.BI_SERIAL]
+            ev[e, 3] = rorig[i]
+            ev[e, 4] = bf[s, L.BF_GX]
+            ev[e, 5] = bf[s, L.BF_GZ]
+            ev[e, 6] = xq
+            ev[e, 7] = bf[s, L.BF_F]
+            if dest < n_states:
+                ev[e, 0] = L.EV_SWITCH
+                ev[e, 8] = dest
+                nev_arr[0] += 1
+                bi[s, L.BI_STATE] = dest
+                bf[s, L.BF_H] = 0.0
+                bf[s, L.BF_E] = rng_exponential(rng)
+                S[L.S_NSWITCH] += 1.0
+                s += 1
+                continue
+            ev[e, 0] = L.EV_RUPT
+            ev[e, 8] = -1.0
+            nev_arr[0] += 1
+            S[L.S_NRUPT] += 1.0
+            # free the ligand and the receptor
+            if bi[s, L.BI_K] >= 0:
+                ns = tag.shape[0]
+                sx = bi[s, L.BI_TX] % ns
+                sz = bi[s, L.BI_TZ] % ns
+                if tag[sx, sz, 0] == bi[s, L.BI_TX] and tag[sx, sz, 1] == bi[s, L.BI_TZ]:
+                    lbound[sx, sz, bi[s, L.BI_K]] = 0
+            rbond[i] = -1
+            rH[i] = 0.0
+            rE[i] = rng_exponential(rng)
+            last = nb - 1
+            if s != last:
+                for c in range(L.N_BI):
+                    bi[s, c] = bi[last, c]
+                for c in range(L.N_BF):
+                    bf[s, c] = bf[last, c]
+                rbond[bi[s, L.BI_REC]] = s
+                if forced_kind == 1 and forced_idx == last:
+                    forced_idx = s
+            nb_arr[0] = last
         if form_on:
-            status, fired, forced_kind = fire_formations(t_new, xq, yq, tq, fired, forced_kind, forced_idx, ncand, cand,
-                                                         P, I, S, rho, phi, rz, ulogk0, ua, ub, seed, tag, cnt, lig,
-                                                         lbound, bi, bf, nb_arr, rbond, rH, rE, rorig, tflags, tmp,
-                                                         rng, cdf0, kind, k_link, rest, ev, nev_arr, cap_ev)
-            if status != L.ST_RUNNING:
-                return status
+            for m in range(ncand):
+                i = cand[m]
+                if rbond[i] >= 0:
+                    continue
+                cross = rH[i] >= rE[i]
+                if forced_kind == 2 and forced_idx == i:
+                    cross = True
+                    forced_kind = -1
+                if not cross:
+                    continue
+                nb = nb_arr[0]
+                if nb >= bi.shape[0]:
+                    return L.ST_BONDCAP
+                tot, tx, tz, kj, gx, gz = receptor_rate(i, xq, yq, tq, P, I, rho, phi, rz, ulogk0, ua, ub, seed, tag,
+                                                        cnt, lig, lbound, bi, nb, tflags, tmp, True,
+                                                        rng_uniform(rng))
+                if tot <= 0.0 or (kj < 0 and I[L.I_LIGANDS] != 2):
+                    rH[i] = 0.0
+                    rE[i] = rng_exponential(rng)
+                    continue
+                fired = True
+                s = nb
+                bi[s, L.BI_REC] = i
+                bi[s, L.BI_TX] = tx
+                bi[s, L.BI_TZ] = tz
+                bi[s, L.BI_K] = kj
+                bi[s, L.BI_SERIAL] = int(S[L.S_SERIAL])
+                S[L.S_SERIAL] += 1.0
+                bi[s, L.BI_STATE] = initial_state(cdf0, rng_uniform(rng))
+                bf[s, L.BF_GX] = gx
+                bf[s, L.BF_GZ] = gz
+                bf[s, L.BF_H] = 0.0
+                bf[s, L.BF_E] = rng_exponential(rng)
+                px, py, pz, rx, ry = site_position(xq, yq, tq, rho[i], phi[i], rz[i])
+                ell = math.sqrt((px - gx) ** 2 + py * py + (pz - gz) ** 2)
+                _, t0, _ = linker_energy_force(kind, k_link, rest, ell)
+                bf[s, L.BF_T] = t0
+                bf[s, L.BF_F] = bond_force_magnitude(kind, t0)
+                bf[s, L.BF_TFORM] = t_new
+                bf[s, L.BF_U] = 0.0
+                bf[s, L.BF_FMAX] = bf[s, L.BF_F]
+                if kj >= 0:
+                    ns = tag.shape[0]
+                    lbound[tx % ns, tz % ns, kj] = 1
+                rbond[i] = s
+                nb_arr[0] = nb + 1
+                S[L.S_EVERBOUND] = 1.0
+                S[L.S_NFORM] += 1.0
+                e = nev_arr[0]
+                ev[e, 0] = L.EV_FORM
+                ev[e, 1] = t_new
+                ev[e, 2] = bi[s, L.BI_SERIAL]
+                ev[e, 3] = rorig[i]
+                ev[e, 4] = gx
+                ev[e, 5] = gz
+                ev[e, 6] = xq
+                ev[e, 7] = bf[s, L.BF_F]
+                ev[e, 8] = bi[s, L.BI_STATE]
+                nev_arr[0] += 1
+                if nev_arr[0] + 4 >= cap_ev:
+                    break
         if fired:
             S[L.S_SINCE] = 0.0
             S[L.S_EPOCH] += 1.0
