@@ -1,10 +1,10 @@
-"""What a many-bond run means: the outcome of a run, rolling velocity, pauses, bond lifetimes and bond numbers,
-and the state diagram of outcomes against shear rate and a bond parameter (in the spirit of Chang, Tees & Hammer
-2000, PNAS 97, 11262: their "state diagram for cell adhesion under flow").
+"""What a many-bond run means: the outcome of a run, rolling velocity, pauses, bond lifetimes and bond numbers (the
+state diagram of outcomes against shear rate and a bond parameter, in the spirit of Chang, Tees & Hammer 2000,
+PNAS 97, 11262, is :mod:`tetherflow.adhesion.diagram`).
 
 Every summary number comes from the motion itself: the compiled loop accumulates, at every step, the integrals a
 summary needs (time bound, bond number and its square, height, shear rate, distance travelled while bound, tension
-while bound, time paused, pauses begun; :data:`tetherflow.adhesion.kernel.ACC_COLUMNS`) and snapshots them at the
+while bound, time paused, pauses begun; :data:`tetherflow.adhesion.layout.ACC_COLUMNS`) and snapshots them at the
 settle time, at the first bond and when the last bond broke. How often the trajectory is sampled changes no
 summary number (results without these accumulators, e.g. made by hand, are accumulated from their samples).
 
@@ -41,8 +41,9 @@ import math
 
 import numpy as np
 
-from . import kernel as K
+from . import layout as L
 from .hydro import free_velocity, parallel_diffusivity
+from .loop import accumulate_samples
 
 #: The outcomes, in order of their codes.
 OUTCOMES = ("no_adhesion", "transient_tethering", "rolling", "firm_adhesion", "detachment")
@@ -91,30 +92,30 @@ def sample_states(res) -> np.ndarray:
 
 def accumulators(res) -> dict:
     """The run's accumulators of the motion: row ("now" = the end, "settle", "first_bond", "unbound") -> column
-    (:data:`tetherflow.adhesion.kernel.ACC_COLUMNS`) -> value. From the loop (every step) when the result carries
+    (:data:`tetherflow.adhesion.layout.ACC_COLUMNS`) -> value. From the loop (every step) when the result carries
     them; else accumulated from the samples (each sample interval one step)."""
     acc = res.info.get("accumulators")
     if acc is not None:
         return acc
     d = res.data
     t = np.ascontiguousarray(d["t"], dtype=float)
-    arr = np.zeros((K.N_ACC, K.N_A))
-    arr[K.ACC_NOW, K.A_T] = t[0]
-    arr[K.ACC_NOW, K.A_X] = float(d["x"][0])
-    arr[K.ACC_NOW, K.A_TH] = float(d["angle"][0])
+    arr = np.zeros((L.N_ACC, L.N_A))
+    arr[L.ACC_NOW, L.A_T] = t[0]
+    arr[L.ACC_NOW, L.A_X] = float(d["x"][0])
+    arr[L.ACC_NOW, L.A_TH] = float(d["angle"][0])
     nb = np.ascontiguousarray(d["n_bonds"], dtype=np.int64)
     if nb[0] > 0:
-        arr[K.ACC_FIRST] = arr[K.ACC_NOW]
-        arr[K.ACC_FIRST, K.A_TAKEN] = 1.0
+        arr[L.ACC_FIRST] = arr[L.ACC_NOW]
+        arr[L.ACC_FIRST, L.A_TAKEN] = 1.0
     with np.errstate(invalid="ignore"):
         paused = np.ascontiguousarray(np.asarray(d["vx"]) < res.spec.outcomes.pause_fraction * np.abs(_free(res)))
 
     def col(name):
         return np.ascontiguousarray(d[name], dtype=float) if name in d else np.zeros(t.size)
 
-    K.accumulate_samples(t, col("x"), col("angle"), col("y"), col("shear_rate"), nb, col("max_tension"), paused,
+    accumulate_samples(t, col("x"), col("angle"), col("y"), col("shear_rate"), nb, col("max_tension"), paused,
                          res.spec.outcomes.settle_fraction * res.spec.numerics.duration_s, arr)
-    return {row: {c: float(arr[i, j]) for j, c in enumerate(K.ACC_COLUMNS)} for i, row in enumerate(K.ACC_ROWS)}
+    return {row: {c: float(arr[i, j]) for j, c in enumerate(L.ACC_COLUMNS)} for i, row in enumerate(L.ACC_ROWS)}
 
 
 def _window(res):
@@ -123,7 +124,7 @@ def _window(res):
     now, settle, first = acc["now"], acc["settle"], acc["first_bond"]
     t_end = now["t"]
     st = res.spec.start
-    start = {c: 0.0 for c in K.ACC_COLUMNS}
+    start = {c: 0.0 for c in L.ACC_COLUMNS}
     start.update({"x": st.x_m, "angle": st.angle_rad, "taken": 1.0})
     has_first = first["taken"] and first["t"] < t_end
     if has_first and (not settle["taken"] or first["t"] > settle["t"]):
@@ -141,10 +142,10 @@ def pauses(res) -> np.ndarray:
     if res.info.get("pause_events"):
         typ = np.asarray(res.events.get("type", []))
         te = np.asarray(res.events.get("t", []))
-        sel = (typ == K.EV_PAUSE) | (typ == K.EV_RESUME)
+        sel = (typ == L.EV_PAUSE) | (typ == L.EV_RESUME)
         out, start = [], (w0["t"] if w0["paused_now"] else None)
         for ty, tt in zip(typ[sel], te[sel], strict=True):
-            if ty == K.EV_PAUSE:
+            if ty == L.EV_PAUSE:
                 start = max(float(tt), w0["t"])
             elif start is not None:
                 if tt > w0["t"]:
@@ -185,7 +186,7 @@ def bond_reach_m(res) -> float:
     largest uncoiled length)."""
     ln = res.info.get("linker")
     if ln is None:
-        from .engine import linker_numbers
+        from .linker import linker_numbers
 
         ln = linker_numbers(res.spec)
     reach = float(ln["reach"])
@@ -312,97 +313,3 @@ def summarize(res) -> dict:
         "mean_gap_m": s["mean_gap"],
         "mean_force_bonded_n": s["mean_force"],
     }
-
-
-def _point(args):
-    from .engine import run_adhesion
-
-    case_dict, seed = args
-    try:
-        res = run_adhesion(case_dict, seed)
-        return {"status": res.status, "error": "; ".join(res.invalid), **res.summary()}
-    except Exception as e:  # a failing point is recorded, the others go on
-        out = {k: math.nan for k in SUMMARY_QUANTITIES}
-        out.update({"outcome": "error", "outcome_code": -2, "status": "error", "error": f"{type(e).__name__}: {e}"})
-        return out
-
-
-def state_diagram(case, shear_rates_1_s, parameter: str, values, seeds=(0,), *, workers: int = 1):
-    """Outcomes on a grid of shear rate x one adhesion parameter, several seeds per point (CTH 2000 style).
-
-    ``case``: an :class:`~tetherflow.adhesion.spec.AdhesionCase`; ``parameter``: a dotted path into its adhesion
-    spec (e.g. ``"kinetics.on_rate_1_s"``, ``"ligands.density_1_m2"``, ``"linker.stiffness_n_per_m"``) or
-    ``"bond.<field>"`` for a field of the bond (e.g. ``"bond.k0_1_s"``); ``workers`` > 1 runs the points in a
-    process pool. Returns an xarray Dataset on (shear_rate, <parameter>, seed) with every summary quantity, plus
-    ``fraction_<outcome>`` over the seeds and the most frequent outcome.
-    """
-    import dataclasses
-
-    import xarray as xr
-
-    from ..flows import constant
-    from ..validation import ParameterError
-    from .spec import AdhesionCase
-
-    if not isinstance(case, AdhesionCase):
-        raise ParameterError(f"case = {case!r} is not an AdhesionCase")
-    shear = [float(s) for s in shear_rates_1_s]
-    vals = list(values)
-    seeds = [int(s) for s in seeds]
-    if not shear or not vals or not seeds:
-        raise ParameterError("state_diagram needs at least one shear rate, one value and one seed")
-
-    def with_value(v):
-        sp = case.adhesion
-        path = parameter.split(".")
-        if path[0] == "bond":
-            kin = sp.kinetics
-            return dataclasses.replace(sp, kinetics=dataclasses.replace(kin, bond=dataclasses.replace(
-                kin.bond, **{path[1]: v})))
-        if len(path) != 2 or not hasattr(sp, path[0]) or not hasattr(getattr(sp, path[0]), path[1]):
-            raise ParameterError(f"parameter = {parameter!r} is not a field of the adhesion spec (e.g. "
-                                 "'kinetics.on_rate_1_s', 'ligands.density_1_m2', 'bond.k0_1_s')")
-        sec = getattr(sp, path[0])
-        return dataclasses.replace(sp, **{path[0]: dataclasses.replace(sec, **{path[1]: v})})
-
-    tasks = []
-    for s in shear:
-        sc = case.scenario.replace(flow=constant(s))
-        for v in vals:
-            c = AdhesionCase(sc, with_value(v)).to_dict()
-            for sd in seeds:
-                tasks.append((c, sd))
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            rows = list(ex.map(_point, tasks))
-    else:
-        rows = [_point(t) for t in tasks]
-    shape = (len(shear), len(vals), len(seeds))
-    dims = ("shear_rate", parameter, "seed")
-    coords = {"shear_rate": ("shear_rate", shear, {"units": "1/s"}), parameter: (parameter, vals),
-              "seed": ("seed", seeds)}
-    dv = {}
-    for q, (unit, desc) in SUMMARY_QUANTITIES.items():
-        col = [r.get(q) for r in rows]
-        arr = np.array(col, dtype=object if q == "outcome" else float).reshape(shape)
-        if q == "outcome":
-            arr = arr.astype(str)
-        dv[q] = (dims, arr, {"units": unit, "long_name": desc})
-    dv["status"] = (dims, np.array([r["status"] for r in rows], dtype=str).reshape(shape))
-    dv["error"] = (dims, np.array([r["error"] for r in rows], dtype=str).reshape(shape))
-    outc = np.array([r["outcome"] for r in rows], dtype=str).reshape(shape)
-    for o in OUTCOMES:
-        dv[f"fraction_{o}"] = (dims[:2], (outc == o).mean(axis=2), {"long_name": f"fraction of seeds: {o}"})
-    mode = np.empty(shape[:2], dtype=object)
-    for i in range(shape[0]):
-        for j in range(shape[1]):
-            u, c = np.unique(outc[i, j], return_counts=True)
-            mode[i, j] = str(u[int(np.argmax(c))])
-    dv["outcome_mode"] = (dims[:2], mode.astype(str), {"long_name": "most frequent outcome over the seeds"})
-    from .._version import __version__
-
-    return xr.Dataset(dv, coords=coords, attrs={"title": "tetherflow adhesion state diagram",
-                                                 "tetherflow_version": __version__, "parameter": parameter,
-                                                 "case_json": __import__("json").dumps(case.to_dict())})
