@@ -20,6 +20,7 @@ from ..scenario import ChamberFlow, Scenario, model_code
 from ..validation import ParameterError, check_int
 from . import defaults as D
 from . import kernel as K
+from . import thermal  # thermal motion (issue 22)
 from .geometry import LIG_CONTINUUM, NO_TILE, receptor_arrays, receptor_positions, tile_layout
 from .hydro import DEFECT_NONE, free_motion
 from .kinetics import bond_force_magnitude, linker_energy_force, log_formation_factor, unbinding_terms
@@ -115,8 +116,8 @@ def _outgrown(spec: AdhesionSpec, what: str) -> str:
 
 def _seeds(seed: int):
     ss = np.random.SeedSequence(seed)
-    kids = ss.spawn(4)
-    return {"receptors": kids[0], "kinetics": kids[1], "wall": kids[2], "thresholds": kids[3]}
+    kids = ss.spawn(5)  # thermal motion (issue 22): a fifth child; the first four are those of spawn(4)
+    return {"receptors": kids[0], "kinetics": kids[1], "wall": kids[2], "thresholds": kids[3], "thermal": kids[4]}
 
 
 def _check_case(scenario, spec, seed):
@@ -132,6 +133,15 @@ def _check_case(scenario, spec, seed):
     if isinstance(scenario.flow, ChamberFlow):  # the many-bond cell's top, not the scenario's placeholder tether's
         check_fits(scenario.flow.channel, 2 * a + spec.start.gap_m,
                    "the cell's top above the wall (2 cell.radius_m + start.gap_m)")
+    # thermal motion (issue 22): white noise is the overdamped limit; with memory (Basset) or inertia it is coloured
+    if spec.brownian:
+        fm = scenario.forces
+        for key, on in (("forces.basset", fm.basset), ("forces.inertia", fm.inertia)):
+            if on:
+                raise ParameterError(f"adhesion.brownian = true with {key} = true is not supported: the thermal "
+                                     "noise of an unsteady Stokes particle has memory (physics.md §11); switch one "
+                                     "of them off")
+    # end thermal motion (issue 22)
     kbt = spec.kinetics.kbt_j
     k_min = kbt / a**2
     if spec.receptors.count > 0 and not spec.linker.stiffness_n_per_m >= k_min:
@@ -225,10 +235,13 @@ def check_cost(scenario: Scenario, spec: AdhesionSpec, arrays: dict, info: dict)
     return c
 
 
-def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE, 0), formation_terms=None):
+def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE, 0), formation_terms=None,
+         thermal_drift=True):
     """Every array of the compiled loop, in a dict (names as in :func:`tetherflow.adhesion.kernel.run_chunk`).
 
-    ``defects`` and ``formation_terms`` are for tetherflow.adhesion._peer only (the peer's defects emulated)."""
+    ``defects`` and ``formation_terms`` are for tetherflow.adhesion._peer only (the peer's defects emulated);
+    ``thermal_drift`` False drops the spurious drift of the thermal motion (tests only: the wrong dynamics that
+    shows the drift is needed)."""
     seeds = _seeds(seed)
     a = scenario.cell.radius_m
     fm = scenario.forces
@@ -300,6 +313,11 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
     I = np.zeros(K.N_I, dtype=np.int64)  # noqa: E741
     I[K.I_MOTION] = MOTIONS.index(spec.motion)
     I[K.I_SCHEME] = 1 if num.scheme == "bdf2" else 0
+    # thermal motion (issue 22): BDF1 (the noise explicit, adhesion.thermal), whatever numerics.scheme says
+    if spec.brownian:
+        I[K.I_SCHEME] = 0
+        I[K.I_BROWN] = 1 if thermal_drift else 2
+    # end thermal motion (issue 22)
     I[K.I_LINKER] = ln["code"]
     I[K.I_LIGANDS] = lig_code
     I[K.I_REP] = spec.repulsion.kind != "none" and spec.repulsion.energy_j > 0
@@ -403,6 +421,9 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
         "hcoef": np.zeros((3, m)), "hb": np.zeros(2),
         "rows": np.zeros((D.CHUNK_ROWS, K.N_ROW)), "nrows_arr": np.zeros(1, dtype=np.int64),
         "ev": np.zeros((D.CHUNK_EVENTS, K.N_EV)), "nev_arr": np.zeros(1, dtype=np.int64), "acc": acc,
+        # thermal motion (issue 22): its own splitmix64 stream and the Wiener path's work array
+        "th_rng": np.array([seeds["thermal"].generate_state(1, np.uint64)[0]], dtype=np.uint64),
+        "th": thermal.new_work(),
     }
     fl = scenario.flow
     if fl.is_constant:
@@ -418,7 +439,7 @@ def pack(scenario: Scenario, spec: AdhesionSpec, seed: int, defects=(DEFECT_NONE
 _ORDER = ("P", "I", "S", "st", "sv", "seed_arr", "rng", "rho", "phi", "rz", "rorig", "rbond", "rH", "rE",
           "rrate", "rstamp", "cand", "c0", "c1", "ulogk0", "ua", "ub", "src", "dst", "log_k0", "ta", "tb_", "cdf0",
           "bi", "bf", "nb_arr", "tag", "cnt", "lig", "lbound", "tflags", "tmp", "hw", "hrates", "hz", "hlast", "hclock",
-          "hzeta", "hcoef", "hb", "rows", "nrows_arr", "ev", "nev_arr", "acc")
+          "hzeta", "hcoef", "hb", "rows", "nrows_arr", "ev", "nev_arr", "acc", "th_rng", "th")
 
 
 def _final_row(arr):
@@ -436,9 +457,9 @@ def _final_row(arr):
 
 
 def _simulate(scenario: Scenario, spec: AdhesionSpec, seed: int = 0, *, progress=None, defects=(DEFECT_NONE, 0),
-              formation_terms=None):
+              formation_terms=None, thermal_drift=True):
     seed = _check_case(scenario, spec, seed)
-    arr, info, pos = pack(scenario, spec, seed, defects, formation_terms)
+    arr, info, pos = pack(scenario, spec, seed, defects, formation_terms, thermal_drift)
     info["cost_estimate"] = check_cost(scenario, spec, arr, info)
     args = [arr[k] for k in _ORDER]
     rows, events = [], []
@@ -477,6 +498,14 @@ def _simulate(scenario: Scenario, spec: AdhesionSpec, seed: int = 0, *, progress
                         "pilus_solver_failures": int(S[K.S_PILUSFAIL]),
                         "max_formation_pieces": int(S[K.S_NSUBMAX]), "newton_iterations": int(S[K.S_NNEWTON])},
     })
+    # thermal motion (issue 22): what was used, recorded
+    if spec.brownian:
+        th = arr["th"]
+        info["thermal"] = {"kbt_j": float(spec.kinetics.kbt_j), "scheme_used": "euler",
+                           "drift": "ito" if thermal_drift else "none",
+                           "bridge_refinements": int(th[thermal.T_REFINED]), "path_merges": int(th[thermal.T_MERGED]),
+                           "normals_drawn": int(th[thermal.T_DRAWN])}
+    # end thermal motion (issue 22)
     final_bonds = {"serial": arr["bi"][: int(arr["nb_arr"][0]), K.BI_SERIAL].copy(),
                    "hazard": arr["bf"][: int(arr["nb_arr"][0]), K.BF_H].copy(),
                    "max_force": arr["bf"][: int(arr["nb_arr"][0]), K.BF_FMAX].copy(),

@@ -26,7 +26,10 @@ from . import spec as S
 #: Every key of ``[adhesion]``: section -> {key: (kind, description)}; kind is a units kind, "int", "number",
 #: "bool", a choice tuple, or a special parser name.
 ADHESION_KEYS = {
-    "": {"motion": (S.MOTIONS, "how the cell may move: free, no_rotation (rotation locked), frozen (held)")},
+    "": {"motion": (S.MOTIONS, "how the cell may move: free, no_rotation (rotation locked), frozen (held)"),
+         # thermal motion (issue 22)
+         "brownian": ("bool", "thermal motion of the cell at the bond's temperature (kinetics.temperature), "
+                              "default false")},
     "receptors": {
         "count": ("int", "number of receptor sites on the cell"),
         "placement": (S.RECEPTOR_PLACEMENTS, "random (seeded), fibonacci (lattice), centre, explicit"),
@@ -286,10 +289,12 @@ def parse_adhesion(table: dict, *, where: str = "adhesion") -> S.AdhesionSpec:
     where = where.strip("[]")
     if not isinstance(table, dict):
         raise ParameterError(f"{where} = {show(table)} is not a table: write it as an [{where}] section")
-    _check_keys(table, ("motion", *_CLASSES, "kinetics", "repulsion"), where)
+    _check_keys(table, ("motion", "brownian", *_CLASSES, "kinetics", "repulsion"), where)
     out = {}
     if "motion" in table:
         out["motion"] = _value(f"{where}.motion", table["motion"], S.MOTIONS)
+    if "brownian" in table:  # thermal motion (issue 22)
+        out["brownian"] = _value(f"{where}.brownian", table["brownian"], "bool")
     # receptors
     sec, kw = _simple(table, "receptors", where)
     if "positions" in sec:

@@ -67,6 +67,14 @@ from .kinetics import (
     rng_uniform,
 )
 
+# thermal motion (issue 22)
+from .thermal import T_H as THERMAL_T_H
+from .thermal import displacement as thermal_displacement
+from .thermal import step_bound as thermal_step_bound
+from .thermal import sync as thermal_sync
+
+# end thermal motion (issue 22)
+
 # --- float parameters P ----------------------------------------------------------------------------------------
 P_A, P_MU, P_RHOF, P_RHOS, P_G, P_KBT, P_KON, P_LK, P_LL, P_LMIN = range(10)
 P_REACH, P_REP_F0, P_REP_TAU, P_DENS, P_TSIDE, P_DUR, P_SAMPLE, P_HFIX, P_HMAX, P_MOVE = range(10, 20)
@@ -78,6 +86,10 @@ I_MOTION, I_SCHEME, I_LINKER, I_LIGANDS, I_REP, I_FORM, I_RUPT, I_PAR, I_NORM, I
 I_BUOY, I_BASSET, I_BINT, I_BWALL, I_INERTIA, I_ADDED, I_NSTATES, I_DEFN, I_DEFT, I_STOPUNB = range(10, 20)
 I_PER, I_NREC_ALL = range(20, 22)
 N_I = 22
+# thermal motion (issue 22): 0 off, 1 on (Ito drift), 2 on without the drift (tests only: shows the drift is needed)
+I_BROWN = N_I
+N_I += 1
+# end thermal motion (issue 22)
 MOTION_FREE, MOTION_NOROT, MOTION_FROZEN = 0, 1, 2
 # --- persistent state S ----------------------------------------------------------------------------------------
 S_T, S_X, S_Y, S_TH, S_U, S_V, S_OM, S_XM, S_YM, S_THM = range(10)
@@ -517,7 +529,7 @@ def site_hazard(i, x0, y0, t0, dx, dy, dth, u, nsub, P, I, rho, phi, rz, ulogk0,
 
 @jit
 def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, hz, hlast, hclock, hzeta,
-              hcoef, hb, out, qp):
+              hcoef, hb, out, qp, th_rng, th):
     """One mechanical step of length h (kernel docstring). Writes out = (x', y', th', U', V', Om', lift, basset_x,
     basset_y, q_hist_x, q_hist_y, shear rate, move, free U / shear rate, and the state (x, y, theta) the forces
     were linearised about); returns False if the solve failed or the gap closed. With qp[0] > 0 the forces are
@@ -617,6 +629,24 @@ def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, h
         if I[I_BINT] != 0:  # relative: q_x = S y' - U', y' = y_base + (h/a0) V'
             b[0] += cb * ha * sh * yb
             A[0, 1] -= cb * ha * sh * hoa
+    # thermal motion (issue 22): the noise and drift displacement dq_th from q_n (adhesion.thermal), entering the
+    # forces linearised at q' = q_base + h v' + dq_th
+    tdx = 0.0
+    tdy = 0.0
+    tdt = 0.0
+    if I[I_BROWN] != 0 and I[I_MOTION] != MOTION_FROZEN:
+        facn = np.zeros(7)
+        resistance_3(yn / a, a, mu, facn, I[I_PAR], I[I_NORM], I[I_DEFN], I[I_DEFT])
+        norot = I[I_MOTION] == MOTION_NOROT
+        tdx, tdy, tdt, tok = thermal_displacement(facn, yn, a, mu, P[P_KBT], h, I[I_NORM] if I[I_BROWN] == 1 else 0,
+                                                  norot, th)
+        if not tok:
+            return False
+        if norot:
+            tdt = 0.0
+        for r in range(3):
+            b[r] += J[r, 0] * tdx + J[r, 1] * tdy + J[r, 2] * tdt
+    # end thermal motion (issue 22)
     mo = I[I_MOTION]
     if mo == MOTION_FROZEN:
         v = np.zeros(3)
@@ -632,6 +662,11 @@ def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, h
         xq = xb + hoa * v[0]
         yq = yb + hoa * v[1]
         tq = tb + hoa * v[2]
+        # thermal motion (issue 22)
+        xq += tdx
+        yq += tdy
+        tq += tdt
+        # end thermal motion (issue 22)
     if not (math.isfinite(xq) and math.isfinite(yq) and math.isfinite(tq) and math.isfinite(v[0] + v[1] + v[2])):
         return False
     if not yq > a:
@@ -720,7 +755,7 @@ def accumulate_samples(t, x, th, y, sh, nb, tmax, paused, t_settle, acc):
 @jit(nogil=True)
 def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE, rrate, rstamp, cand, c0, c1,
               ulogk0, ua, ub, src, dst, log_k0, ta, tb_, cdf0, bi, bf, nb_arr, tag, cnt, lig, lbound, tflags, tmp,
-              hw, hrates, hz, hlast, hclock, hzeta, hcoef, hb, rows, nrows_arr, ev, nev_arr, acc):
+              hw, hrates, hz, hlast, hclock, hzeta, hcoef, hb, rows, nrows_arr, ev, nev_arr, acc, th_rng, th):
     """Run the loop from the state S until the end, a full buffer or a failure; returns the status code (module
     constants ST_*). Arrays: receptors (rho, phi, z sorted by phi; original index, bond slot, formation hazard,
     threshold, cached rate and its stamp), candidate work arrays, the bond's rupture terms and the p0-weighted
@@ -794,8 +829,12 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
                 for s in range(nb):
                     bf[s, BF_KEFF] = k_link
                     bf[s, BF_LEFF] = rest
+            # thermal motion (issue 22): this attempt's Wiener increments (refined by the Brownian bridge if h shrank)
+            if I[I_BROWN] != 0:
+                thermal_sync(th, th_rng, h)
+            # end thermal motion (issue 22)
             ok = mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, hz, hlast,
-                           hclock, hzeta, hcoef, hb, ms_try, qp)
+                           hclock, hzeta, hcoef, hb, ms_try, qp, th_rng, th)
             if not ok:
                 S[S_NREJ] += 1.0
                 if h <= hmin * 1.000001:
@@ -989,6 +1028,7 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
         if not accepted:
             return ST_NONFINITE
         # --- accept: rows, history, hazards, state -----------------------------------------------------------------
+        th[THERMAL_T_H] = 0.0  # thermal motion (issue 22): the step's Wiener increments are used up
         for c in range(17):
             ms[c] = ms_try[c]
         if nsub_max > S[S_NSUBMAX]:
@@ -1254,4 +1294,12 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
                 # step starts at that relaxation time (Stokes drag 6 pi mu a, the least) and grows from there
                 tau = 6.0 * math.pi * P[P_MU] * a / (k_link * max(nb_arr[0], 1))
                 hn = min(hn, D.EVENT_RESTART_RELAXATIONS * tau)
+            # thermal motion (issue 22): the rms noise displacement of the next step within a tenth of the gap and
+            # half the move limit (adhesion.thermal.step_bound)
+            if I[I_BROWN] != 0:
+                facb = np.zeros(7)
+                resistance_3(yq / a, a, P[P_MU], facb, I[I_PAR], I[I_NORM], I[I_DEFN], I[I_DEFT])
+                hn = min(hn, thermal_step_bound(facb, gap, a, kbt, P[P_MOVE], P[P_CONTACT],
+                                                I[I_MOTION] == MOTION_NOROT))
+            # end thermal motion (issue 22)
             S[S_HNEXT] = max(hn, hmin)

@@ -398,6 +398,9 @@ class AdhesionSpec:
     numerics: AdhesionNumerics = field(default_factory=AdhesionNumerics)
     outcomes: Outcomes = field(default_factory=Outcomes)
     motion: str = "free"
+    #: thermal motion (issue 22): Brownian translation and rotation of the cell at the bond's k_BT
+    #: (kinetics.kbt_j), wall-corrected mobility with its drift (tetherflow.adhesion.thermal); default off
+    brownian: bool = False
 
     def __post_init__(self):
         for name, typ in (("receptors", Receptors), ("ligands", Ligands), ("linker", Linker),
@@ -406,6 +409,8 @@ class AdhesionSpec:
             if not isinstance(getattr(self, name), typ):
                 raise ParameterError(f"adhesion.{name} = {getattr(self, name)!r} is not a {typ.__name__}")
         check_choice("adhesion.motion", self.motion, MOTIONS)
+        if not isinstance(self.brownian, bool):  # thermal motion (issue 22)
+            raise ParameterError(f"adhesion.brownian = {self.brownian!r} is not one of: true, false")
         for i, b in enumerate(self.start.bonds):
             if b[0] >= self.receptors.count:
                 raise ParameterError(f"start.bonds[{i}][0] = {b[0]} is out of range: must be < receptors.count = "
@@ -434,6 +439,8 @@ class AdhesionSpec:
                 d[f.name] = v
         if d["start"]["velocity"] == "free":  # the default, written only when changed: earlier files and outputs
             del d["start"]["velocity"]  # stay as they were, and read back the same
+        if not d["brownian"]:  # thermal motion (issue 22): written only when on, as start.velocity
+            del d["brownian"]
         return plain(d)
 
     @classmethod
@@ -460,6 +467,7 @@ class AdhesionSpec:
             numerics=AdhesionNumerics(**d.get("numerics", {})),
             outcomes=Outcomes(**d.get("outcomes", {})),
             motion=d.get("motion", "free"),
+            brownian=d.get("brownian", False),  # thermal motion (issue 22)
         )
 
 
