@@ -7,8 +7,9 @@ ratios B/A printed with its range. Cases:
 
 - bare: a sphere without receptors 100 nm above the wall under gravity (uniform step 1e-5 s, 0.2 s): the thermal
   part alone (the resistance at q_n, the Cholesky factor, the drift, three normals) against the cheapest step;
-- leukocyte: the peer's PSGL-1 / E-selectin cell with 2000 sites at 100 1/s from a gap of 30 nm (bonds form and
-  break; adaptive steps, 20 ms): a step with bonds, formation windows and Newton iterations.
+- leukocyte: the peer's PSGL-1 / E-selectin cell (20000 sites) at 100 1/s from a gap of 27.1 nm (the linker's
+  rest length: bonds form at once, and break; adaptive steps, 50 ms): a step with bonds, formation windows and
+  Newton iterations.
 
 A first untimed run of each compiles the kernels.
 
@@ -34,11 +35,11 @@ def bare(brownian):
 
 def leukocyte(brownian):
     sc = ad.psgl1_eselectin_scenario("100 1/s")
-    spec = ad.psgl1_eselectin_spec(duration_s=0.02, receptors=2000)
-    return sc, spec.replace(brownian=brownian, start=dataclasses.replace(spec.start, gap_m=30e-9))
+    spec = ad.psgl1_eselectin_spec(duration_s=0.05)
+    return sc, spec.replace(brownian=brownian, start=dataclasses.replace(spec.start, gap_m=27.1e-9))
 
 
-CASES = {"bare sphere, uniform step": bare, "leukocyte, 2000 sites, 100 1/s": leukocyte}
+CASES = {"bare sphere, uniform step": bare, "leukocyte, 20000 sites, 100 1/s": leukocyte}
 
 
 def per_step(make, brownian, seed=1):
