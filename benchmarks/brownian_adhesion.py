@@ -7,7 +7,7 @@ ratios B/A printed with its range. Cases:
 
 - bare: a sphere without receptors 100 nm above the wall under gravity (uniform step 1e-5 s, 0.2 s): the thermal
   part alone (the resistance at q_n, the Cholesky factor, the drift, three normals) against the cheapest step;
-- leukocyte: the peer's PSGL-1 / E-selectin cell (20000 sites) at 100 1/s from a gap of 27.1 nm (the linker's
+- leukocyte: extrv's PSGL-1 / E-selectin cell (20000 sites) at 100 1/s from a gap of 27.1 nm (the linker's
   rest length: bonds form at once, and break; adaptive steps, 50 ms): a step with bonds, formation windows and
   Newton iterations.
 

@@ -8,11 +8,11 @@ interval when p is 0 or 1), per shear rate, for
 
 - the bacterium: r = 0.7 um, 1100 kg/m^3 (as tests/test_adhesion_rolling.py), on 200 type 1 pili
   (:func:`tetherflow.adhesion.type1_pili_spec`, [synthetic] choices there), start 50 nm beyond the reach, T = 50 ms;
-- the leukocyte: the peer's PSGL-1 / E-selectin cell (:func:`tetherflow.adhesion.psgl1_eselectin_scenario`,
+- the leukocyte: extrv's PSGL-1 / E-selectin cell (:func:`tetherflow.adhesion.psgl1_eselectin_scenario`,
   :func:`~tetherflow.adhesion.psgl1_eselectin_spec`, 20000 sites, continuum wall [peer]), start 40 nm (11 nm beyond
   the reach), T = 200 ms;
 
-both with the peer's forces (drag, buoyancy; no lift, Basset or inertia: thermal motion refuses those two), with
+both with extrv's forces (drag, buoyancy; no lift, Basset or inertia: thermal motion refuses those two), with
 ``adhesion.brownian`` false and true (the bacterium ``--seeds`` runs a point, the cheaper leukocyte 4x as many);
 and the leukocyte's set on cells of other radii (same density, same 20000 sites, 100 1/s, T = 1 s): the median
 time to the first bond (runs not captured by T count as later than T; quartiles as error bars), where the cell's
