@@ -17,6 +17,9 @@ I_MOTION, I_SCHEME, I_LINKER, I_LIGANDS, I_REP, I_FORM, I_RUPT, I_PAR, I_NORM, I
 I_BUOY, I_BASSET, I_BINT, I_BWALL, I_INERTIA, I_ADDED, I_NSTATES, I_DEFN, I_DEFT, I_STOPUNB = range(10, 20)
 I_PER, I_NREC_ALL = range(20, 22)
 N_I = 22
+# thermal motion (issue 22): 0 off, 1 on (Ito drift), 2 on without the drift (tests only: shows the drift is needed)
+I_BROWN = N_I
+N_I += 1
 MOTION_FREE, MOTION_NOROT, MOTION_FROZEN = 0, 1, 2
 # --- persistent state S ----------------------------------------------------------------------------------------
 S_T, S_X, S_Y, S_TH, S_U, S_V, S_OM, S_XM, S_YM, S_THM = range(10)

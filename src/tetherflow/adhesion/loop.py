@@ -22,6 +22,9 @@ from . import defaults as D
 from . import layout as L
 from .geometry import candidate_window, site_position
 from .hazards import receptor_rate, site_hazard, site_subdivisions
+
+# end thermal motion (issue 22)
+from .hydro import resistance_3
 from .kinetics import (
     LINKER_HELIX,
     bond_force_magnitude,
@@ -34,6 +37,11 @@ from .kinetics import (
     rng_uniform,
 )
 from .mechanics import bond_forces, helix_finish, helix_linearise, mech_step
+
+# thermal motion (issue 22)
+from .thermal import T_H as THERMAL_T_H
+from .thermal import step_bound as thermal_step_bound
+from .thermal import sync as thermal_sync
 
 
 @jit
@@ -93,7 +101,7 @@ def accumulate_samples(t, x, th, y, sh, nb, tmax, paused, t_settle, acc):
 @jit(nogil=True)
 def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE, rrate, rstamp, cand, c0, c1,
               ulogk0, ua, ub, src, dst, log_k0, ta, tb_, cdf0, bi, bf, nb_arr, tag, cnt, lig, lbound, tflags, tmp,
-              hw, hrates, hz, hlast, hclock, hzeta, hcoef, hb, rows, nrows_arr, ev, nev_arr, acc):
+              hw, hrates, hz, hlast, hclock, hzeta, hcoef, hb, rows, nrows_arr, ev, nev_arr, acc, th_rng, th):
     """Run the loop from the state S until the end, a full buffer or a failure; returns the status code (module
     constants ST_*). Arrays: receptors (rho, phi, z sorted by phi; original index, bond slot, formation hazard,
     threshold, cached rate and its stamp), candidate work arrays, the bond's rupture terms and the p0-weighted
@@ -168,8 +176,12 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
                 for s in range(nb):
                     bf[s, L.BF_KEFF] = k_link
                     bf[s, L.BF_LEFF] = rest
+            # thermal motion (issue 22): this attempt's Wiener increments (refined by the Brownian bridge if h shrank)
+            if I[L.I_BROWN] != 0:
+                thermal_sync(th, th_rng, h)
+            # end thermal motion (issue 22)
             ok = mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, hz, hlast,
-                           hclock, hzeta, hcoef, hb, ms_try, qp)
+                           hclock, hzeta, hcoef, hb, ms_try, qp, th_rng, th)
             if not ok:
                 S[L.S_NREJ] += 1.0
                 if h <= hmin * 1.000001:
@@ -363,6 +375,7 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
         if not accepted:
             return L.ST_NONFINITE
         # --- accept: rows, history, hazards, state -----------------------------------------------------------------
+        th[THERMAL_T_H] = 0.0  # thermal motion (issue 22): the step's Wiener increments are used up
         for c in range(17):
             ms[c] = ms_try[c]
         if nsub_max > S[L.S_NSUBMAX]:
@@ -628,4 +641,12 @@ def run_chunk(P, I, S, st, sv, seed_arr, rng, rho, phi, rz, rorig, rbond, rH, rE
                 # step starts at that relaxation time (Stokes drag 6 pi mu a, the least) and grows from there
                 tau = 6.0 * math.pi * P[L.P_MU] * a / (k_link * max(nb_arr[0], 1))
                 hn = min(hn, D.EVENT_RESTART_RELAXATIONS * tau)
+            # thermal motion (issue 22): the rms noise displacement of the next step within a tenth of the gap and
+            # half the move limit (adhesion.thermal.step_bound)
+            if I[L.I_BROWN] != 0:
+                facb = np.zeros(7)
+                resistance_3(yq / a, a, P[L.P_MU], facb, I[L.I_PAR], I[L.I_NORM], I[L.I_DEFN], I[L.I_DEFT])
+                hn = min(hn, thermal_step_bound(facb, gap, a, kbt, P[L.P_MOVE], P[L.P_CONTACT],
+                                                I[L.I_MOTION] == L.MOTION_NOROT))
+            # end thermal motion (issue 22)
             S[L.S_HNEXT] = max(hn, hmin)

@@ -36,6 +36,8 @@ from ..tethers.helix import uncoil_speed, uncoil_speed_slope
 from .geometry import site_position
 from .hydro import free_velocity_per_shear, resistance_3
 from .kinetics import linker_energy_force
+
+# end thermal motion (issue 22)
 from .layout import (
     BF_GX,
     BF_GZ,
@@ -48,6 +50,7 @@ from .layout import (
     I_ADDED,
     I_BASSET,
     I_BINT,
+    I_BROWN,
     I_BUOY,
     I_BWALL,
     I_DEFN,
@@ -65,6 +68,7 @@ from .layout import (
     P_BPREF,
     P_CONTACT,
     P_G,
+    P_KBT,
     P_LK,
     P_LL,
     P_MU,
@@ -88,6 +92,9 @@ from .layout import (
     S_Y,
     S_YM,
 )
+
+# thermal motion (issue 22)
+from .thermal import displacement as thermal_displacement
 
 
 @jit
@@ -247,7 +254,7 @@ def helix_finish(ell, u, h, ks, rest, umax, p_dl, p_dxab, p_kab0, p_fss, kbt):
 
 @jit
 def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, hz, hlast, hclock, hzeta,
-              hcoef, hb, out, qp):
+              hcoef, hb, out, qp, th_rng, th):
     """One mechanical step of length h (kernel docstring). Writes out = (x', y', th', U', V', Om', lift, basset_x,
     basset_y, q_hist_x, q_hist_y, shear rate, move, free U / shear rate, and the state (x, y, theta) the forces
     were linearised about); returns False if the solve failed or the gap closed. With qp[0] > 0 the forces are
@@ -347,6 +354,24 @@ def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, h
         if I[I_BINT] != 0:  # relative: q_x = S y' - U', y' = y_base + (h/a0) V'
             b[0] += cb * ha * sh * yb
             A[0, 1] -= cb * ha * sh * hoa
+    # thermal motion (issue 22): the noise and drift displacement dq_th from q_n (adhesion.thermal), entering the
+    # forces linearised at q' = q_base + h v' + dq_th
+    tdx = 0.0
+    tdy = 0.0
+    tdt = 0.0
+    if I[I_BROWN] != 0 and I[I_MOTION] != MOTION_FROZEN:
+        facn = np.zeros(7)
+        resistance_3(yn / a, a, mu, facn, I[I_PAR], I[I_NORM], I[I_DEFN], I[I_DEFT])
+        norot = I[I_MOTION] == MOTION_NOROT
+        tdx, tdy, tdt, tok = thermal_displacement(facn, yn, a, mu, P[P_KBT], h, I[I_NORM] if I[I_BROWN] == 1 else 0,
+                                                  norot, th)
+        if not tok:
+            return False
+        if norot:
+            tdt = 0.0
+        for r in range(3):
+            b[r] += J[r, 0] * tdx + J[r, 1] * tdy + J[r, 2] * tdt
+    # end thermal motion (issue 22)
     mo = I[I_MOTION]
     if mo == MOTION_FROZEN:
         v = np.zeros(3)
@@ -362,6 +387,11 @@ def mech_step(P, I, S, st, sv, h, order, nb, bi, bf, rho, phi, rz, hw, hrates, h
         xq = xb + hoa * v[0]
         yq = yb + hoa * v[1]
         tq = tb + hoa * v[2]
+        # thermal motion (issue 22)
+        xq += tdx
+        yq += tdy
+        tq += tdt
+        # end thermal motion (issue 22)
     if not (math.isfinite(xq) and math.isfinite(yq) and math.isfinite(tq) and math.isfinite(v[0] + v[1] + v[2])):
         return False
     if not yq > a:
