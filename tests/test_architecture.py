@@ -104,7 +104,7 @@ def _circles(graph) -> list[set[str]]:
 
 
 #: how many import circles remain (function-level imports counted); issue 20 wants 0.
-MAX_CIRCLES = 8
+MAX_CIRCLES = 1
 
 
 def test_import_circles_do_not_grow():

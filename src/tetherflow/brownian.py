@@ -46,6 +46,7 @@ import numpy as np
 
 from ._codes import DRIFT_ITO, DRIFT_NONE, DRIFT_RFD, NORMAL_BRENNER, NORMAL_SCHAFFER
 from ._jit import jit
+from ._rng import rng_uniform
 from .hydro.resistance import (
     COX_BRENNER_CONSTANT,
     NORMAL_FIT_COEFS,
@@ -293,7 +294,7 @@ def ito_drift(lam, dlam_dh, a, mu, kbt):
 @jit
 def rng_normal(state):
     """A standard normal variate from the engines' splitmix64 generator ``state`` (a one-element uint64 array,
-    :func:`tetherflow.adhesion.kinetics.rng_uniform`), by the Box-Muller transform (Box & Muller 1958), two
+    :func:`tetherflow._rng.rng_uniform`), by the Box-Muller transform (Box & Muller 1958), two
     uniforms per variate (the cosine branch): reproducible from the seed, no hidden state."""
     u1 = rng_uniform(state)
     u2 = rng_uniform(state)
@@ -483,10 +484,3 @@ def equilibrium_gap_cdf(gap_m, *, kbt_j, net_weight_n, repulsion_energy_j, repul
     c = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(d))])
     c /= c[-1]
     return np.interp(np.asarray(gap_m, dtype=float), d, c, left=0.0, right=1.0)
-
-
-# The engines' splitmix64 generator (one implementation, in the many-bond engine's kinetics). Imported last: the
-# single-tether engine's thermal kernels (tetherflow.engine.thermal) import this module, and importing
-# tetherflow.adhesion imports that engine, so when this module is imported first the chain comes back here and
-# finds every name above already defined (the compiled functions look the generator up when they are compiled).
-from .adhesion.kinetics import rng_uniform  # noqa: E402

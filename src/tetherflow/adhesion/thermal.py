@@ -69,8 +69,8 @@ import math
 
 import numpy as np
 
-from .. import brownian as _br  # module object: brownian imports adhesion.kinetics (an import circle otherwise)
 from .._jit import jit
+from ..brownian import fitted_normal_slope, ito_drift, mobility_sqrt, rng_normal
 from ..hydro.resistance import NORMAL_FIT_COEFS
 
 __all__ = ["N_TH", "STACK_SLOTS", "drift_y", "displacement", "mobility_3", "new_work", "step_bound", "sync", "take"]
@@ -125,8 +125,8 @@ def drift_y(h, a, mu, kbt, normal_on):
     -k_BT lambda'/(6 pi mu a^2 lambda^2) > 0; zero with the normal wall correction off (lambda = 1)."""
     if normal_on == 0:
         return 0.0
-    lam, dlam = _br.fitted_normal_slope(h, NORMAL_FIT_COEFS)
-    return _br.ito_drift(lam, dlam, a, mu, kbt)
+    lam, dlam = fitted_normal_slope(h, NORMAL_FIT_COEFS)
+    return ito_drift(lam, dlam, a, mu, kbt)
 
 
 @jit
@@ -163,9 +163,9 @@ def take(th, state, need):
         n = int(th[T_DEPTH])
         if n == 0:
             s = math.sqrt(rem)
-            wx += s * _br.rng_normal(state)
-            wy += s * _br.rng_normal(state)
-            wt += s * _br.rng_normal(state)
+            wx += s * rng_normal(state)
+            wy += s * rng_normal(state)
+            wt += s * rng_normal(state)
             th[T_DRAWN] += 3.0
             break
         base = T_STACK + 4 * (n - 1)
@@ -182,9 +182,9 @@ def take(th, state, need):
         # the Brownian bridge over [0, ln] at rem: mean (rem/ln) w, variance rem (ln - rem)/ln
         f = rem / ln
         s = math.sqrt(rem * (ln - rem) / ln)
-        px = f * th[base + 1] + s * _br.rng_normal(state)
-        py = f * th[base + 2] + s * _br.rng_normal(state)
-        pt = f * th[base + 3] + s * _br.rng_normal(state)
+        px = f * th[base + 1] + s * rng_normal(state)
+        py = f * th[base + 2] + s * rng_normal(state)
+        pt = f * th[base + 3] + s * rng_normal(state)
         th[T_DRAWN] += 3.0
         wx += px
         wy += py
@@ -216,9 +216,9 @@ def sync(th, state, h):
     if h < hc:
         f = h / hc
         s = math.sqrt(h * (hc - h) / hc)
-        nx = f * th[T_WX] + s * _br.rng_normal(state)
-        ny = f * th[T_WY] + s * _br.rng_normal(state)
-        nt = f * th[T_WT] + s * _br.rng_normal(state)
+        nx = f * th[T_WX] + s * rng_normal(state)
+        ny = f * th[T_WY] + s * rng_normal(state)
+        nt = f * th[T_WT] + s * rng_normal(state)
         th[T_DRAWN] += 3.0
         _push(th, hc - h, th[T_WX] - nx, th[T_WY] - ny, th[T_WT] - nt)
         th[T_WX] = nx
@@ -242,7 +242,7 @@ def displacement(fac, yn, a, mu, kbt, h, normal_on, motion_norot, th):
     (th[T_WX..T_WT], :func:`sync`), the drift :func:`drift_y`. ``fac`` holds resistance_3's factors at q_n.
     ok is False if M is not positive definite there (then the displacement is NaN)."""
     mxx, mxt, mtt, myy = mobility_3(fac, motion_norot)
-    lxx, ltx, ltt, lyy = _br.mobility_sqrt(mxx, mxt, mtt, myy)
+    lxx, ltx, ltt, lyy = mobility_sqrt(mxx, mxt, mtt, myy)
     if motion_norot and mxx > 0.0 and myy > 0.0:
         lxx, ltx, ltt, lyy = math.sqrt(mxx), 0.0, 0.0, math.sqrt(myy)
     if not (lxx > 0.0 and lyy > 0.0):

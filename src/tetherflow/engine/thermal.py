@@ -62,7 +62,7 @@ import numpy as np
 
 from .._codes import DRIFT_ITO, DRIFT_RFD, KIND_FREE, KIND_HOOKEAN, NORMAL_BRENNER
 from .._jit import jit
-from ..adhesion.kinetics import rng_uniform
+from .._rng import rng_uniform
 from ..brownian import RFD_DELTA_RADII, fitted_normal_slope, rng_normal, schaffer_normal_slope
 from ..hydro.resistance import NORMAL_FIT_COEFS
 from .forces import wall_factors
