@@ -166,7 +166,7 @@ def test_no_new_private_names_imported_across_packages():
 #: ``__init__`` are the package's floor).
 FLOORS = {
     "constants": 1, "_codes": 1, "validation": 1, "_jit": 1, "_cache": 1, "_steprule": 1, "columns": 1, "_util": 1,
-    "_version": 1, "units": 2, "_io": 2, "_progress": 2, "hydro": 3, "bonds": 3, "tethers": 3, "scenario": 4,
+    "_version": 1, "_rng": 1, "units": 2, "_io": 2, "_progress": 2, "hydro": 3, "bonds": 3, "tethers": 3, "scenario": 4,
     "presets": 4, "channel": 4, "flows": 4, "engine": 5, "adhesion": 5, "brownian": 5, "result": 6, "run": 6,
     "adhesion.result": 6, "scenario_file": 7, "adhesion.file": 7, "sweep.file": 7, "inference.fitfile": 7,
     "inference.quantities": 7, "analysis": 8, "sweep": 8, "inference": 8, "tracks": 8, "datasets": 8,
