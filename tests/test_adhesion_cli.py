@@ -251,6 +251,12 @@ def test_adhesion_sweep_plan_refusals_and_point_cases():
     _, sp3, seed = point_case(plan.task(), 0)
     assert sp3.kinetics.bond.name == "fimh_mannose" and sp3.kinetics.bond.kbt_j == spec.kinetics.bond.kbt_j
     assert seed == 0
+    # thermal motion on and off as an axis (issue 22): the base is off, the second point has it on
+    assert adhesion_param("adhesion.brownian").type == "bool"
+    plan = plan_sweep(sc, {"adhesion.brownian": [False, True]}, adhesion=spec)
+    assert [point_case(plan.task(), i)[1].brownian for i in (0, 1)] == [False, True]
+    with pytest.raises(ParameterError, match="adhesion.brownian"):
+        plan_sweep(sc, {"adhesion.brownian": ["yes"]}, adhesion=spec)
 
 
 SWEEP = """

@@ -6,7 +6,8 @@ Axis names (besides the scenario's own, e.g. ``flow.shear_rate``):
 
 - ``adhesion.<section>.<field>``: a field of the spec, with or without its unit suffix, e.g.
   ``adhesion.ligands.density`` (1/m^2; "750 1/um^2"), ``adhesion.kinetics.on_rate`` (1/s),
-  ``adhesion.linker.stiffness`` (N/m), ``adhesion.receptors.count``, ``adhesion.motion``;
+  ``adhesion.linker.stiffness`` (N/m), ``adhesion.receptors.count``, ``adhesion.motion``, ``adhesion.brownian``
+  (the cell's thermal motion on or off);
 - ``adhesion.kinetics.bond``: bond preset names (their k_BT is set to the base bond's, the run's temperature);
 - ``adhesion.kinetics.bond.<field>``: a field of the base bond, e.g. ``adhesion.kinetics.bond.k0`` (1/s),
   ``adhesion.kinetics.bond.x_b`` (m);
@@ -92,6 +93,8 @@ def adhesion_param(name: str) -> Param:
         return Param(_SEED, "int")
     if name == "adhesion.motion":
         return Param(name, "str")
+    if name == "adhesion.brownian":  # thermal motion of the cell on or off (issue 22; adhesion.thermal)
+        return Param(name, "bool")
     if name == _BOND:
         return Param(_BOND, "bond")
     secs = _sections()
@@ -102,7 +105,7 @@ def adhesion_param(name: str) -> Param:
     if len(parts) != 3 or parts[1] not in secs:
         raise ParameterError(f"axis {name!r} is not a parameter of the adhesion spec: use adhesion.<section>.<field> "
                              f"with a section of {', '.join(secs)} (e.g. adhesion.ligands.density), "
-                             f"{_BOND}[.<field>], adhesion.motion or {_SEED}")
+                             f"{_BOND}[.<field>], adhesion.motion, adhesion.brownian or {_SEED}")
     fields = {f.name: f for f in dataclasses.fields(secs[parts[1]]) if field_type(f)}
     if parts[1] == "kinetics":
         fields.pop("bond", None)
@@ -193,6 +196,8 @@ def point_case(task: dict, index: int):
             seed = int(v)
         elif n == "adhesion.motion":
             d["motion"] = v
+        elif n == "adhesion.brownian":
+            d["brownian"] = bool(v)
         elif n == _BOND:
             d["kinetics"]["bond"] = plain(dataclasses.replace(v, kbt_j=base_kbt).to_dict())
         elif n.startswith(_BOND + "."):
