@@ -152,14 +152,10 @@ def _private_imports() -> list[str]:
     return sorted(out)
 
 
-def test_no_new_private_names_imported_across_packages():
-    """Issue 20: no private names imported across packages. Three remain, in files of the TOML readers' rework
-    (scenario_file.py's [bond] table reader, adhesion/file.py's quantity reader); none may be added."""
-    remaining = {"tetherflow.inference._engine <- tetherflow.scenario_file._bond",
-                 "tetherflow.inference._engine <- tetherflow.scenario_file._one_line",
-                 "tetherflow.sweep.adhesion <- tetherflow.adhesion.file._extra_quantity"}
-    found = _private_imports()
-    assert set(found) <= remaining, sorted(set(found) - remaining)
+def test_no_private_names_imported_across_packages():
+    """Issue 20: no private names imported across packages (a private module such as ``tetherflow._io`` is shared
+    by design; its underscored names are not)."""
+    assert _private_imports() == []
 
 
 #: The floors of docs/architecture.md, as module-name prefixes (the longest matching prefix wins; package faces

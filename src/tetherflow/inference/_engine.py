@@ -83,14 +83,14 @@ def check_single_tether(spec, name: str = "") -> None:
 
 def parse_bond_table(table: dict):
     """A ``[bond]`` table (a dict from TOML) -> Bond, by the scenario file's rules (one-line ParameterError)."""
-    from ..scenario_file import _bond, _one_line
+    from ..toml_values import bond_table, one_line
 
     if not isinstance(table, dict) or not table:
         raise ParameterError("bond: the [bond] table is missing or empty: give kind = \"...\" and its parameters")
     try:
-        bond, _, _ = _bond(table)
+        bond, _, _ = bond_table(table)
     except ParameterError as e:
-        raise ParameterError(_one_line(str(e))) from None
+        raise ParameterError(one_line(str(e))) from None
     return bond
 
 
